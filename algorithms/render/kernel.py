@@ -30,8 +30,9 @@ import math
 import numba as nb
 import numpy as np
 
-from sortfirst.algorithms.scene.raster import first_row, last_row, span_at
-from sortfirst.algorithms.render.prep import SHI, SLO, SX, SY, S0, X0, Y0, ZHI, ZLO, ZX, ZY, Z0
+from sortfirst.algorithms.scene.raster import first_row, last_row
+from sortfirst.algorithms.render.prep import (EXA, EXB, EYA, EYB, EYC, ESAB, ESAC, ESBC, SHI, SLO,
+                                              SX, SY, S0, X0, Y0, ZHI, ZLO, ZX, ZY, Z0)
 
 
 @nb.njit(cache=True, inline="always")
@@ -52,145 +53,142 @@ def _bracket(knots, s):
     return lo, hi, (s - knots[lo]) / (knots[hi] - knots[lo])
 
 
-@nb.njit(cache=True, inline="always")
-def _bracket_grid(knots, kgrid, g0, ginv, s):
-    """_bracket's result, found from a uniform grid over the knots (kgrid[c]: the interval at the
-    left edge of cell c) and a short scan: O(1), no unpredictable branches of a binary search."""
-    n = knots.shape[0]
-    if n == 1 or s <= knots[0]:
-        return 0, 0, 0.0
-    if s >= knots[n - 1]:
-        return n - 1, n - 1, 0.0
-    c = int((s - g0) * ginv)
-    c = min(max(c, 0), kgrid.shape[0] - 1)
-    lo = kgrid[c]
-    while lo > 0 and knots[lo] > s:
-        lo -= 1
-    while knots[lo + 1] <= s:
-        lo += 1
-    return lo, lo + 1, (s - knots[lo]) / (knots[lo + 1] - knots[lo])
-
-
-@nb.njit(cache=True, inline="always")
-def _idw_scalar(ord3, t1, t2, vx, vy, vz, vs, xc, yc, zm, zscale):
-    """3D inverse-distance interpolation of the scalar at (xc, yc, zm) over the corners of the
-    entry and exit faces (each distinct vertex once); depth scaled to pixels by zscale."""
-    num = 0.0
-    den = 0.0
-    for k in range(6):
-        v = ord3[t1, k] if k < 3 else ord3[t2, k - 3]
-        if k >= 3 and (v == ord3[t1, 0] or v == ord3[t1, 1] or v == ord3[t1, 2]):
-            continue
-        dx, dy, dz = vx[v] - xc, vy[v] - yc, (vz[v] - zm) * zscale
-        d = math.sqrt(dx * dx + dy * dy + dz * dz)
-        if d == 0.0:
-            return vs[v]
-        num += vs[v] / d
-        den += 1.0 / d
-    return num / den
-
-
-# Columns of a span record (one row of 16 float64: ids and flags are exact in float64).
-RZ, RS, ZROW, ZXC, SROW, SXC, RX0, RZLO, RZHI, RSLO, RSHI, RG, RINT, REND, RQ = range(15)
-NREC = 16
-
-
-@nb.njit(cache=True, inline="always")
-def _eval(rec, k, xc):
-    """z-intersection and face scalar of span record k at pixel center xc, clamped to its triangle.
-    Evaluated from the span's row constants, never incrementally: a function of (triangle, pixel)."""
-    dx = xc - rec[k, RX0]
-    z = rec[k, ZROW] + rec[k, ZXC] * dx
-    s = rec[k, SROW] + rec[k, SXC] * dx
-    rec[k, RZ] = min(max(z, rec[k, RZLO]), rec[k, RZHI])
-    rec[k, RS] = min(max(s, rec[k, RSLO]), rec[k, RSHI])
-
-
-@nb.njit(cache=True, inline="always")
-def _before(a, i, b, k):
-    """Total depth order of record a[i] against b[k]: by z, ties by triangle id."""
-    return a[i, RZ] < b[k, RZ] or (a[i, RZ] == b[k, RZ] and a[i, RG] < b[k, RG])
-
-
-@nb.njit(cache=True, inline="always")
-def _copy(dst, k, src, i):
-    for c in range(NREC):
-        dst[k, c] = src[i, c]
-
-
-@nb.njit(cache=True, inline="always")
-def _perm_before(nw, p, q):
-    return nw[p, RZ] < nw[q, RZ] or (nw[p, RZ] == nw[q, RZ] and nw[p, RG] < nw[q, RG])
+# Columns of a span piece's constants (one row of `pcs`, read-only once the row's pieces exist).
+PZROW, PZX, PSROW, PSX, PX0, PZLO, PZHI, PSLO, PSHI = range(9)
+NPC = 9
 
 
 @nb.njit(cache=True)
-def _sort_perm(nw, m, perm, tmp):
-    """perm[0:m] = order of the records nw[0:m] by depth: insertion sort on runs of 16, then
-    bottom-up merges (the spans entering at one pixel can be many, in no particular order)."""
+def _eval(pcs, p, xc):
+    """z-intersection and face scalar of span piece p at pixel center xc, clamped to its triangle.
+    Evaluated from the span's row constants, never incrementally: a function of (triangle, pixel)."""
+    dx = xc - pcs[p, PX0]
+    z = pcs[p, PZROW] + pcs[p, PZX] * dx
+    s = pcs[p, PSROW] + pcs[p, PSX] * dx
+    return min(max(z, pcs[p, PZLO]), pcs[p, PZHI]), min(max(s, pcs[p, PSLO]), pcs[p, PSHI])
+
+
+@nb.njit(cache=True, inline="always")
+def _edge_x(xa, ya, yb, slope, y):
+    """raster.edge_x_at of an edge in canonical order (ya, xa) <= (yb, xb), slope divided out."""
+    if yb == ya:
+        return xa
+    return xa + (y - ya) * slope
+
+
+@nb.njit(cache=True)
+def _span(edges, q, yc):
+    """raster.span_at of prepared triangle q at scanline center yc: (xl, xr)."""
+    xa, ya, yb = edges[q, EXA], edges[q, EYA], edges[q, EYB]
+    xlong = _edge_x(xa, ya, edges[q, EYC], edges[q, ESAC], yc)
+    if yc < yb:
+        xshort = _edge_x(xa, ya, yb, edges[q, ESAB], yc)
+    else:
+        xshort = _edge_x(edges[q, EXB], yb, edges[q, EYC], edges[q, ESBC], yc)
+    if xlong <= xshort:
+        return xlong, xshort
+    return xshort, xlong
+
+
+@nb.njit(cache=True)
+def _sort_perm(nz, ng, m, buf):
+    """buf[0, 0:m] = order of the entering spans 0..m-1 by depth: insertion sort on runs of 16,
+    then bottom-up merges between buf's two rows (the spans entering at one pixel can be many,
+    in no particular order). Rows are picked by index, not by rebinding arrays: numba would
+    reference-count a rebound array on every pass of the loops."""
     for k in range(m):
-        perm[k] = k
+        buf[0, k] = k
     for lo in range(0, m, 16):
         hi = min(lo + 16, m)
         for k in range(lo + 1, hi):
-            e = perm[k]
+            e = buf[0, k]
             j = k - 1
-            while j >= lo and _perm_before(nw, e, perm[j]):
-                perm[j + 1] = perm[j]
+            while j >= lo and (nz[e] < nz[buf[0, j]] or (nz[e] == nz[buf[0, j]] and ng[e] < ng[buf[0, j]])):
+                buf[0, j + 1] = buf[0, j]
                 j -= 1
-            perm[j + 1] = e
+            buf[0, j + 1] = e
     width = 16
-    src, dst = perm, tmp
-    swapped = False
+    src = 0
     while width < m:
+        dst = 1 - src
         for lo in range(0, m, 2 * width):
             mid = min(lo + width, m)
             hi = min(lo + 2 * width, m)
             a, b = lo, mid
             for k in range(lo, hi):
-                if b >= hi or (a < mid and not _perm_before(nw, src[b], src[a])):
-                    dst[k] = src[a]
+                pb, pa = buf[src, b] if b < hi else 0, buf[src, a] if a < mid else 0
+                if b >= hi or (a < mid and not (nz[pb] < nz[pa] or (nz[pb] == nz[pa] and ng[pb] < ng[pa]))):
+                    buf[dst, k] = buf[src, a]
                     a += 1
                 else:
-                    dst[k] = src[b]
+                    buf[dst, k] = buf[src, b]
                     b += 1
-        src, dst = dst, src
-        swapped = not swapped
+        src = dst
         width *= 2
-    if swapped:
+    if src == 1:
         for k in range(m):
-            perm[k] = tmp[k]
+            buf[0, k] = buf[1, k]
 
 
 @nb.njit(cache=True)
-def render_block(ja, jb, ybo, ybp, row_lo, r1, ord3, geo, gid, inter, bx0, bx1,
-                 vx, vy, vz, vs, rptr, run_a, run_b, ry0,
-                 knots, table, kgrid, g0, ginv, ert, idw, zscale, image, cnt):
-    """Render rows ja..jb of a region. cnt[0] += spans (pieces), cnt[1] += pixels rasterized."""
+def scratch_size(ybp, r1, row_lo, row_hi, rptr, ry0):
+    """The most span pieces any row can have: active triangles times the row's region runs."""
+    nrows = row_hi - row_lo + 1
+    d = np.zeros(nrows + 1, dtype=np.int64)
+    for jj in range(nrows):
+        for p in range(ybp[jj], ybp[jj + 1]):
+            d[jj] += 1
+            d[r1[p] - row_lo + 1] -= 1
+    cap = 1
+    nact = 0
+    for jj in range(nrows):
+        nact += d[jj]
+        j = jj + row_lo
+        cap = max(cap, nact * (rptr[j - ry0 + 1] - rptr[j - ry0]))
+    return cap
+
+
+@nb.njit(cache=True)
+def render_rows(lane, nlanes, ybp, row_lo, row_hi, r1, ord3, geo, edges, gid, inter, bx0, bx1,
+                vx, vy, vz, vs, rptr, run_a, run_b, ry0,
+                knots, table, kgrid, g0, ginv, ert, idw, zscale, image, cnt):
+    """Render the rows j of row_lo..row_hi with (j - row_lo) % nlanes == lane, from the prepared
+    triangles (prep.prepare, y-bucket order: row j's bucket is positions ybp[j-row_lo]..).
+    cnt[0] += spans (pieces), cnt[1] += pixels rasterized."""
     n = r1.shape[0]
     width = image.shape[1]
+    nkn = knots.shape[0]
+    ngrid = kgrid.shape[0]
     act_tri = np.empty(max(n, 1), dtype=np.int64)
     nact = 0
-    # active list at the block's first row: triangles started earlier and still running
-    for p in range(ybp[ja - row_lo]):
-        q = ybo[p]
-        if r1[q] >= ja:
-            act_tri[nact] = q
-            nact += 1
-    cap = 64
-    pc = np.empty((cap, NREC))      # the row's span pieces (x-bucket entries)
-    nxt = np.empty(cap, np.int64)   # x-bucket linked lists
-    act = np.empty((cap, NREC))     # active span list, in depth order
-    nw = np.empty((cap, NREC))      # spans entering at the current pixel
-    perm = np.empty(cap, np.int64)
-    perm2 = np.empty(cap, np.int64)
-    tmp = np.empty((1, NREC))
+    nxt_row = row_lo  # first row whose y-bucket is not yet in act_tri
+    # scratch sized once for the fullest row: arrays never rebound inside the loops
+    cap = scratch_size(ybp, r1, row_lo, row_hi, rptr, ry0)
+    pcs = np.empty((cap, NPC))           # the row's span pieces: row constants
+    pend = np.empty(cap, np.int64)       # last pixel of each piece
+    pg = np.empty(cap, np.int64)         # triangle id (the depth tie-break)
+    pin = np.empty(cap, np.bool_)        # interior face
+    pq = np.empty(cap, np.int64)         # triangle (index into the prepared arrays)
+    nxt = np.empty(cap, np.int64)        # x-bucket linked lists
+    a_p = np.empty(cap, np.int64)        # active span list in depth order: piece,
+    a_z = np.empty(cap)                  # z at the current pixel,
+    a_s = np.empty(cap)                  # face scalar at the current pixel,
+    a_g = np.empty(cap, np.int64)        # triangle id
+    n_p = np.empty(cap, np.int64)        # spans entering at the current pixel (same fields)
+    n_z = np.empty(cap)
+    n_s = np.empty(cap)
+    n_g = np.empty(cap, np.int64)
+    perm = np.empty((2, cap), np.int64)  # their depth order (and the merge sort's buffer)
     head = np.full(width, -1, dtype=np.int64)
-    xs = np.empty(3)
-    ys = np.empty(3)
     n_spans = 0
     n_pix = 0
-    for j in range(ja, jb + 1):
-        # 1. active primitive list: drop finished triangles, append the y-bucket of row j
+    for j in range(row_lo + lane, row_hi + 1, nlanes):
+        # 1. active primitive list: append the y-buckets up to row j, drop finished triangles.
+        # Filtering is stable, so the list's order is that of a row-by-row update.
+        for p in range(ybp[nxt_row - row_lo], ybp[j - row_lo + 1]):
+            act_tri[nact] = p
+            nact += 1
+        nxt_row = j + 1
         w = 0
         for k in range(nact):
             q = act_tri[k]
@@ -198,21 +196,9 @@ def render_block(ja, jb, ybo, ybp, row_lo, r1, ord3, geo, gid, inter, bx0, bx1,
                 act_tri[w] = q
                 w += 1
         nact = w
-        for p in range(ybp[j - row_lo], ybp[j - row_lo + 1]):
-            act_tri[nact] = ybo[p]
-            nact += 1
         r_lo, r_hi = rptr[j - ry0], rptr[j - ry0 + 1]
         if r_hi == r_lo or nact == 0:
             continue
-        need = nact * (r_hi - r_lo)
-        if need > cap:  # scratch holds one row only: reallocate, nothing to copy
-            cap = max(need, 2 * cap)
-            pc = np.empty((cap, NREC))
-            nxt = np.empty(cap, np.int64)
-            act = np.empty((cap, NREC))
-            nw = np.empty((cap, NREC))
-            perm = np.empty(cap, np.int64)
-            perm2 = np.empty(cap, np.int64)
         # 2. one span per active triangle, clipped to the region's runs, into the x-bucket
         yc = j + 0.5
         npc = 0
@@ -220,10 +206,7 @@ def render_block(ja, jb, ybo, ybp, row_lo, r1, ord3, geo, gid, inter, bx0, bx1,
         xmax_row = -1
         for k in range(nact):
             q = act_tri[k]
-            for m in range(3):
-                xs[m] = vx[ord3[q, m]]
-                ys[m] = vy[ord3[q, m]]
-            xl, xr = span_at(xs, ys, 0, 1, 2, yc)
+            xl, xr = _span(edges, q, yc)
             if not (xl == xl and xr == xr):
                 continue
             # clamp before rounding: huge coordinates must not overflow the integer conversion
@@ -231,9 +214,8 @@ def render_block(ja, jb, ybo, ybp, row_lo, r1, ord3, geo, gid, inter, bx0, bx1,
             b = min(last_row(min(xr, bx1[q] + 2.0)), bx1[q])
             if b < a:
                 continue
-            g = geo[q]
-            zrow = g[Z0] + g[ZY] * (yc - g[Y0])
-            srow = g[S0] + g[SY] * (yc - g[Y0])
+            zrow = geo[q, Z0] + geo[q, ZY] * (yc - geo[q, Y0])
+            srow = geo[q, S0] + geo[q, SY] * (yc - geo[q, Y0])
             for r in range(r_lo, r_hi):
                 if run_b[r] < a:
                     continue
@@ -241,20 +223,19 @@ def render_block(ja, jb, ybo, ybp, row_lo, r1, ord3, geo, gid, inter, bx0, bx1,
                     break
                 pa = max(a, run_a[r])
                 pb = min(b, run_b[r])
-                f = pc[npc]
-                f[ZROW] = zrow
-                f[ZXC] = g[ZX]
-                f[SROW] = srow
-                f[SXC] = g[SX]
-                f[RX0] = g[X0]
-                f[RZLO] = g[ZLO]
-                f[RZHI] = g[ZHI]
-                f[RSLO] = g[SLO]
-                f[RSHI] = g[SHI]
-                f[RG] = gid[q]
-                f[RINT] = 1.0 if inter[q] else 0.0
-                f[REND] = pb
-                f[RQ] = q
+                pcs[npc, PZROW] = zrow
+                pcs[npc, PZX] = geo[q, ZX]
+                pcs[npc, PSROW] = srow
+                pcs[npc, PSX] = geo[q, SX]
+                pcs[npc, PX0] = geo[q, X0]
+                pcs[npc, PZLO] = geo[q, ZLO]
+                pcs[npc, PZHI] = geo[q, ZHI]
+                pcs[npc, PSLO] = geo[q, SLO]
+                pcs[npc, PSHI] = geo[q, SHI]
+                pend[npc] = pb
+                pg[npc] = gid[q]
+                pin[npc] = inter[q]
+                pq[npc] = q
                 nxt[npc] = head[pa]
                 head[pa] = npc
                 npc += 1
@@ -270,27 +251,32 @@ def render_block(ja, jb, ybo, ybp, row_lo, r1, ord3, geo, gid, inter, bx0, bx1,
             xc = i + 0.5
             w = 0
             zprev = -np.inf
-            gprev = -1.0
+            gprev = -1
             for k in range(nspan):  # delete ended spans, re-evaluate the others, keep the order
-                if act[k, REND] < i:
+                p = a_p[k]
+                if pend[p] < i:
                     continue
-                if w != k:
-                    _copy(act, w, act, k)
-                _eval(act, w, xc)
-                z = act[w, RZ]
-                g = act[w, RG]
+                z, s = _eval(pcs, p, xc)
+                g = a_g[k]
                 if z < zprev or (z == zprev and g < gprev):
                     # two faces crossed in depth since the last pixel (rare): move it back;
                     # the list's maximum, zprev, is unchanged
-                    _copy(tmp, 0, act, w)
                     m = w - 1
-                    while m >= 0 and _before(tmp, 0, act, m):
-                        _copy(act, m + 1, act, m)
+                    while m >= 0 and (z < a_z[m] or (z == a_z[m] and g < a_g[m])):
+                        a_p[m + 1] = a_p[m]
+                        a_z[m + 1] = a_z[m]
+                        a_s[m + 1] = a_s[m]
+                        a_g[m + 1] = a_g[m]
                         m -= 1
-                    _copy(act, m + 1, tmp, 0)
+                    m += 1
                 else:
                     zprev = z
                     gprev = g
+                    m = w
+                a_p[m] = p
+                a_z[m] = z
+                a_s[m] = s
+                a_g[m] = g
                 w += 1
             nspan = w
             # spans of this pixel's x-bucket: evaluated, sorted, merged in from the back
@@ -298,20 +284,30 @@ def render_block(ja, jb, ybo, ybp, row_lo, r1, ord3, geo, gid, inter, bx0, bx1,
             e = head[i]
             head[i] = -1
             while e != -1:
-                _copy(nw, m, pc, e)
-                _eval(nw, m, xc)
+                z, s = _eval(pcs, e, xc)
+                n_p[m] = e
+                n_z[m] = z
+                n_s[m] = s
+                n_g[m] = pg[e]
                 m += 1
                 e = nxt[e]
             if m > 0:
-                _sort_perm(nw, m, perm, perm2)
+                _sort_perm(n_z, n_g, m, perm)
                 a_ = nspan - 1
                 b_ = m - 1
                 for k in range(nspan + m - 1, -1, -1):
-                    if a_ >= 0 and _before(nw, perm[b_], act, a_):
-                        _copy(act, k, act, a_)
+                    e = perm[0, b_]
+                    if a_ >= 0 and (n_z[e] < a_z[a_] or (n_z[e] == a_z[a_] and n_g[e] < a_g[a_])):
+                        a_p[k] = a_p[a_]
+                        a_z[k] = a_z[a_]
+                        a_s[k] = a_s[a_]
+                        a_g[k] = a_g[a_]
                         a_ -= 1
                     else:
-                        _copy(act, k, nw, perm[b_])
+                        a_p[k] = n_p[e]
+                        a_z[k] = n_z[e]
+                        a_s[k] = n_s[e]
+                        a_g[k] = n_g[e]
                         b_ -= 1
                         if b_ < 0:
                             break
@@ -322,22 +318,63 @@ def render_block(ja, jb, ybo, ybp, row_lo, r1, ord3, geo, gid, inter, bx0, bx1,
             G = 0.0
             Bc = 0.0
             ext_odd = False
+            in2 = pin[a_p[0]] if nspan > 0 else False
             for k in range(nspan - 1):
-                in1 = act[k, RINT] != 0.0
-                in2 = act[k + 1, RINT] != 0.0
+                in1 = in2
+                in2 = pin[a_p[k + 1]]
                 if not in1:
                     ext_odd = not ext_odd
                 if not (in1 or in2 or ext_odd):
                     continue
-                dz = act[k + 1, RZ] - act[k, RZ]
+                z1 = a_z[k]
+                z2 = a_z[k + 1]
+                dz = z2 - z1
                 if dz <= 0.0:
                     continue
-                if idw:
-                    s = _idw_scalar(ord3, int(act[k, RQ]), int(act[k + 1, RQ]), vx, vy, vz, vs,
-                                    xc, yc, 0.5 * (act[k, RZ] + act[k + 1, RZ]), zscale)
+                if idw:  # 3D inverse-distance over the corners of both faces (each vertex once)
+                    t1 = pq[a_p[k]]
+                    t2 = pq[a_p[k + 1]]
+                    zm = 0.5 * (z1 + z2)
+                    num = 0.0
+                    den = 0.0
+                    s = 0.0
+                    hit = False
+                    for kk in range(6):
+                        v = ord3[t1, kk] if kk < 3 else ord3[t2, kk - 3]
+                        if kk >= 3 and (v == ord3[t1, 0] or v == ord3[t1, 1] or v == ord3[t1, 2]):
+                            continue
+                        ddx, ddy, ddz = vx[v] - xc, vy[v] - yc, (vz[v] - zm) * zscale
+                        d = math.sqrt(ddx * ddx + ddy * ddy + ddz * ddz)
+                        if d == 0.0:
+                            s = vs[v]
+                            hit = True
+                            break
+                        num += vs[v] / d
+                        den += 1.0 / d
+                    if not hit:
+                        s = num / den
                 else:
-                    s = 0.5 * (act[k, RS] + act[k + 1, RS])
-                lo, hi, f = _bracket_grid(knots, kgrid, g0, ginv, s)
+                    s = 0.5 * (a_s[k] + a_s[k + 1])
+                # _bracket's (lo, hi, f), found from the uniform grid over the knots (kgrid[c]:
+                # the interval at the left edge of cell c) and a short scan: O(1)
+                if nkn == 1 or s <= knots[0]:
+                    lo = 0
+                    hi = 0
+                    f = 0.0
+                elif s >= knots[nkn - 1]:
+                    lo = nkn - 1
+                    hi = nkn - 1
+                    f = 0.0
+                else:
+                    c = int((s - g0) * ginv)
+                    c = min(max(c, 0), ngrid - 1)
+                    lo = kgrid[c]
+                    while lo > 0 and knots[lo] > s:
+                        lo -= 1
+                    while knots[lo + 1] <= s:
+                        lo += 1
+                    hi = lo + 1
+                    f = (s - knots[lo]) / (knots[hi] - knots[lo])
                 tv = table[lo, 3] + f * (table[hi, 3] - table[lo, 3])
                 if tv <= 0.0:
                     continue
@@ -358,14 +395,14 @@ def render_block(ja, jb, ybo, ybp, row_lo, r1, ord3, geo, gid, inter, bx0, bx1,
 
 
 @nb.njit(cache=True, parallel=True)
-def render_blocks_parallel(blocks, ybo, ybp, row_lo, r1, ord3, geo, gid, inter, bx0, bx1,
-                           vx, vy, vz, vs, rptr, run_a, run_b, ry0,
-                           knots, table, kgrid, g0, ginv, ert, idw, zscale, image):
-    """Blocks of rows [blocks[b], blocks[b+1]) rendered by parallel threads (disjoint rows)."""
-    nb_ = blocks.shape[0] - 1
-    cnt = np.zeros((nb_, 2), dtype=np.int64)
-    for b in nb.prange(nb_):
-        render_block(blocks[b], blocks[b + 1] - 1, ybo, ybp, row_lo, r1, ord3, geo, gid, inter,
-                     bx0, bx1, vx, vy, vz, vs, rptr, run_a, run_b, ry0,
-                     knots, table, kgrid, g0, ginv, ert, idw, zscale, image, cnt[b])
+def render_rows_parallel(nlanes, ybp, row_lo, row_hi, r1, ord3, geo, edges, gid, inter, bx0, bx1,
+                         vx, vy, vz, vs, rptr, run_a, run_b, ry0,
+                         knots, table, kgrid, g0, ginv, ert, idw, zscale, image):
+    """The rows dealt round-robin to `nlanes` parallel lanes (disjoint rows, balanced work).
+    Returns the (nlanes, 2) counts."""
+    cnt = np.zeros((nlanes, 2), dtype=np.int64)
+    for t in nb.prange(nlanes):
+        render_rows(t, nlanes, ybp, row_lo, row_hi, r1, ord3, geo, edges, gid, inter, bx0, bx1,
+                    vx, vy, vz, vs, rptr, run_a, run_b, ry0,
+                    knots, table, kgrid, g0, ginv, ert, idw, zscale, image, cnt[t])
     return cnt

@@ -1,4 +1,4 @@
-"""Per-triangle set-up of the scanline renderer: vertex order, scanline range, depth and scalar planes.
+"""Per-triangle set-up of the scanline renderer: scanline range, y-bucket order, edges and planes.
 
 Depth z and scalar s are linear on a triangle. They are evaluated at a pixel center directly from
 the triangle's plane, z = z0 + dz/dx (xc - x0) + dz/dy (yc - y0) about its first vertex, rather than
@@ -6,63 +6,56 @@ by adding dz/dx pixel after pixel: the value is then a function of (triangle, pi
 span clipped to a region yields bit-identical samples to the unclipped one (the sort-first
 invariant), and rounding does not accumulate along long spans. Values are clamped to the triangle's
 own range, which keeps nearly edge-on triangles (tiny projected area, huge gradients) sane.
+
+The prepared arrays are stored in y-bucket order (by first scanline, then by triangle), the order
+in which the scanline loop activates triangles, so that its per-row pass over the active triangles
+reads them nearly sequentially. Each triangle's edges are kept as (start, slope) in the canonical
+orientation of raster.edge_x_at, slopes divided out once: x at a scanline is then the same
+start + (y - ya) * slope that edge_x_at computes, bit for bit.
 """
 from __future__ import annotations
 
 import numba as nb
 import numpy as np
 
-from sortfirst.algorithms.scene.raster import first_row, last_row, sort3_by_y
+from sortfirst.algorithms.scene.raster import first_row, last_row
 
 # Columns of the per-triangle plane table `geo`.
 X0, Y0, Z0, ZX, ZY, S0, SX, SY, ZLO, ZHI, SLO, SHI = range(12)
 NGEO = 12
+# Columns of the per-triangle edge table `edges` (vertices a, b, c sorted by y, ties by x).
+EXA, EYA, EXB, EYB, EYC, ESAC, ESAB, ESBC = range(8)
+NEDGE = 8
 
 
-@nb.njit(cache=True)
-def prepare(vx, vy, vz, vs, tris, bboxes, sub, row_lo, row_hi):
-    """For the triangles `sub` (indices into tris): sorted vertex ids (n, 3), first and last
-    scanline (clipped to the box and to rows row_lo..row_hi; r1 < r0 when none), and `geo`."""
+@nb.njit(cache=True, inline="always")
+def _sort3(xa, ya, xb, yb, xc, yc):
+    """raster.sort3_by_y on scalars: the vertex order (top, middle, bottom) by y, ties by x."""
+    i0, i1, i2 = 0, 1, 2
+    x = (xa, xb, xc)
+    y = (ya, yb, yc)
+    if y[i1] < y[i0] or (y[i1] == y[i0] and x[i1] < x[i0]):
+        i0, i1 = i1, i0
+    if y[i2] < y[i1] or (y[i2] == y[i1] and x[i2] < x[i1]):
+        i1, i2 = i2, i1
+        if y[i1] < y[i0] or (y[i1] == y[i0] and x[i1] < x[i0]):
+            i0, i1 = i1, i0
+    return i0, i1, i2
+
+
+@nb.njit(cache=True, parallel=True)
+def scan_ranges(vy, tris, bboxes, sub, row_lo, row_hi):
+    """First and last scanline of the triangles `sub` (indices into tris), clipped to the box and
+    to rows row_lo..row_hi (r1 < r0 when none): from the lowest and highest vertex y."""
     n = sub.shape[0]
-    ord3 = np.empty((n, 3), dtype=np.int64)
     r0 = np.empty(n, dtype=np.int64)
     r1 = np.empty(n, dtype=np.int64)
-    geo = np.empty((n, NGEO), dtype=np.float64)
-    x = np.empty(3)
-    y = np.empty(3)
-    for q in range(n):
+    for q in nb.prange(n):
         t = sub[q]
-        v = tris[t]
-        for k in range(3):
-            x[k] = vx[v[k]]
-            y[k] = vy[v[k]]
-        i0, i1, i2 = sort3_by_y(x, y)
-        a, b, c = v[i0], v[i1], v[i2]
-        ord3[q, 0] = a
-        ord3[q, 1] = b
-        ord3[q, 2] = c
-        r0[q] = max(max(first_row(vy[a]), bboxes[t, 1]), row_lo)
-        r1[q] = min(min(last_row(vy[c]), bboxes[t, 3]), row_hi)
-        ex1, ey1 = vx[b] - vx[a], vy[b] - vy[a]
-        ex2, ey2 = vx[c] - vx[a], vy[c] - vy[a]
-        det = ex1 * ey2 - ey1 * ex2
-        dz1, dz2 = vz[b] - vz[a], vz[c] - vz[a]
-        ds1, ds2 = vs[b] - vs[a], vs[c] - vs[a]
-        g = geo[q]
-        g[X0], g[Y0], g[Z0], g[S0] = vx[a], vy[a], vz[a], vs[a]
-        if det != 0.0 and np.isfinite(det):
-            inv = 1.0 / det
-            g[ZX] = (dz1 * ey2 - dz2 * ey1) * inv
-            g[ZY] = (dz2 * ex1 - dz1 * ex2) * inv
-            g[SX] = (ds1 * ey2 - ds2 * ey1) * inv
-            g[SY] = (ds2 * ex1 - ds1 * ex2) * inv
-        else:  # no area: covers no pixel center in exact arithmetic; clamps bound any stray sample
-            g[ZX] = g[ZY] = g[SX] = g[SY] = 0.0
-        g[ZLO] = min(vz[a], min(vz[b], vz[c]))
-        g[ZHI] = max(vz[a], max(vz[b], vz[c]))
-        g[SLO] = min(vs[a], min(vs[b], vs[c]))
-        g[SHI] = max(vs[a], max(vs[b], vs[c]))
-    return ord3, r0, r1, geo
+        ya, yb, yc = vy[tris[t, 0]], vy[tris[t, 1]], vy[tris[t, 2]]
+        r0[q] = max(max(first_row(min(ya, min(yb, yc))), bboxes[t, 1]), row_lo)
+        r1[q] = min(min(last_row(max(ya, max(yb, yc))), bboxes[t, 3]), row_hi)
+    return r0, r1
 
 
 @nb.njit(cache=True)
@@ -86,3 +79,66 @@ def y_buckets(r0, r1, row_lo, row_hi):
             order[fill[k]] = q
             fill[k] += 1
     return order, ptr
+
+
+@nb.njit(cache=True, inline="always")
+def _slope(xa, ya, xb, yb):
+    """(xb - xa) / (yb - ya) as raster.edge_x_at divides it; 0 for a horizontal edge (unused)."""
+    return 0.0 if yb == ya else (xb - xa) / (yb - ya)
+
+
+@nb.njit(cache=True, parallel=True)
+def prepare(vx, vy, vz, vs, tris, bboxes, interior, sub, order, r1_sub):
+    """Set-up of the triangles sub[order[p]], stored at position p (the y-bucket order):
+    ord3 (vertex ids sorted by y), last scanline r1, geo (planes), edges, box columns bx0/bx1,
+    triangle id gid and interior flag."""
+    n = order.shape[0]
+    ord3 = np.empty((n, 3), dtype=np.int64)
+    r1 = np.empty(n, dtype=np.int64)
+    geo = np.empty((n, NGEO), dtype=np.float64)
+    edges = np.empty((n, NEDGE), dtype=np.float64)
+    bx0 = np.empty(n, dtype=np.int64)
+    bx1 = np.empty(n, dtype=np.int64)
+    gid = np.empty(n, dtype=np.int64)
+    inter = np.empty(n, dtype=np.bool_)
+    for p in nb.prange(n):
+        q = order[p]
+        t = sub[q]
+        v0, v1, v2 = tris[t, 0], tris[t, 1], tris[t, 2]
+        i0, i1, i2 = _sort3(vx[v0], vy[v0], vx[v1], vy[v1], vx[v2], vy[v2])
+        vv = (v0, v1, v2)
+        a, b, c = vv[i0], vv[i1], vv[i2]
+        ord3[p, 0] = a
+        ord3[p, 1] = b
+        ord3[p, 2] = c
+        r1[p] = r1_sub[q]
+        bx0[p] = bboxes[t, 0]
+        bx1[p] = bboxes[t, 2]
+        gid[p] = t
+        inter[p] = interior[t]
+        xa, ya, xb, yb, xc, yc = vx[a], vy[a], vx[b], vy[b], vx[c], vy[c]
+        e = edges[p]
+        e[EXA], e[EYA], e[EXB], e[EYB], e[EYC] = xa, ya, xb, yb, yc
+        e[ESAC] = _slope(xa, ya, xc, yc)
+        e[ESAB] = _slope(xa, ya, xb, yb)
+        e[ESBC] = _slope(xb, yb, xc, yc)
+        ex1, ey1 = xb - xa, yb - ya
+        ex2, ey2 = xc - xa, yc - ya
+        det = ex1 * ey2 - ey1 * ex2
+        dz1, dz2 = vz[b] - vz[a], vz[c] - vz[a]
+        ds1, ds2 = vs[b] - vs[a], vs[c] - vs[a]
+        g = geo[p]
+        g[X0], g[Y0], g[Z0], g[S0] = xa, ya, vz[a], vs[a]
+        if det != 0.0 and np.isfinite(det):
+            inv = 1.0 / det
+            g[ZX] = (dz1 * ey2 - dz2 * ey1) * inv
+            g[ZY] = (dz2 * ex1 - dz1 * ex2) * inv
+            g[SX] = (ds1 * ey2 - ds2 * ey1) * inv
+            g[SY] = (ds2 * ex1 - ds1 * ex2) * inv
+        else:  # no area: covers no pixel center in exact arithmetic; clamps bound any stray sample
+            g[ZX] = g[ZY] = g[SX] = g[SY] = 0.0
+        g[ZLO] = min(vz[a], min(vz[b], vz[c]))
+        g[ZHI] = max(vz[a], max(vz[b], vz[c]))
+        g[SLO] = min(vs[a], min(vs[b], vs[c]))
+        g[SHI] = max(vs[a], max(vs[b], vs[c]))
+    return ord3, r1, geo, edges, bx0, bx1, gid, inter

@@ -20,8 +20,8 @@ import numpy as np
 
 from sortfirst.algorithms.render import regions as rr
 from sortfirst.algorithms.errors import InputError
-from sortfirst.algorithms.render.kernel import render_block, render_blocks_parallel
-from sortfirst.algorithms.render.prep import prepare, y_buckets
+from sortfirst.algorithms.render.kernel import render_rows, render_rows_parallel
+from sortfirst.algorithms.render.prep import prepare, scan_ranges, y_buckets
 from sortfirst.algorithms.scene.types import Scene
 from sortfirst.algorithms.render.transfer_function import ResolvedTransfer, TransferFunction, resolve
 
@@ -78,24 +78,6 @@ def knot_grid(knots: np.ndarray, cells: int = 256):
     return kgrid, g0, 1.0 / h
 
 
-def _row_blocks(r0, r1, width, y0, y1, nblocks):
-    """Cut rows y0..y1 into contiguous blocks of about equal work, estimated per row as the spans
-    (active triangles) and the pixels (their box widths) the row will have."""
-    nrows = y1 - y0 + 1
-    if nblocks <= 1 or nrows <= 1:
-        return np.array([y0, y1 + 1], dtype=np.int64)
-    ok = r1 >= r0
-    d = np.zeros(nrows + 1, np.float64)
-    wt = 4.0 + width[ok]
-    np.add.at(d, r0[ok] - y0, wt)
-    np.add.at(d, r1[ok] - y0 + 1, -wt)
-    work = np.cumsum(d[:-1]) + 1  # +1: a row costs something even when empty
-    cum = np.cumsum(work)
-    cuts = np.searchsorted(cum, cum[-1] * np.arange(1, nblocks) / nblocks)
-    edges = np.unique(np.concatenate(([0], cuts + 1, [nrows])).clip(0, nrows))
-    return (edges + y0).astype(np.int64)
-
-
 def render(scene: Scene, transfer: TransferFunction | ResolvedTransfer, *, region=None,
            triangles: np.ndarray | None = None, image: np.ndarray | None = None,
            early_termination: float | None = None, interpolation: str = "linear",
@@ -131,22 +113,21 @@ def render(scene: Scene, transfer: TransferFunction | ResolvedTransfer, *, regio
     vs = np.ascontiguousarray(scene.scalar, dtype=np.float64)
     tris = np.ascontiguousarray(scene.triangles, dtype=np.int64)
     bboxes = np.ascontiguousarray(scene.bboxes, dtype=np.int32)
-    ord3, r0, r1, geo = prepare(vx, vy, vz, vs, tris, bboxes, sub, runs.y0, runs.y1)
+    r0, r1 = scan_ranges(vy, tris, bboxes, sub, runs.y0, runs.y1)
     ybo, ybp = y_buckets(r0, r1, runs.y0, runs.y1)
-    inter = np.ascontiguousarray(scene.interior[sub], dtype=np.bool_)
-    bx0 = bboxes[sub, 0].astype(np.int64)
-    bx1 = bboxes[sub, 2].astype(np.int64)
+    interior = np.ascontiguousarray(scene.interior, dtype=np.bool_)
+    ord3, r1, geo, edges, bx0, bx1, gid, inter = prepare(vx, vy, vz, vs, tris, bboxes, interior, sub,
+                                                         ybo, r1)
     nthreads = nb.get_num_threads() if threads is None else max(1, min(int(threads), nb.config.NUMBA_NUM_THREADS))
-    args = (ybo, ybp, runs.y0, r1, ord3, geo, sub, inter, bx0, bx1, vx, vy, vz, vs,
+    args = (ybp, runs.y0, runs.y1, r1, ord3, geo, edges, gid, inter, bx0, bx1, vx, vy, vz, vs,
             runs.row_ptr, runs.run_a, runs.run_b, runs.y0,
             tf.knots, tf.table, *knot_grid(tf.knots), ert, interpolation != "linear",
             float(zscale), image)
     if nthreads > 1 and (threads is not None or ybo.size > PARALLEL_MIN):
-        blocks = _row_blocks(r0, r1, (bx1 - bx0 + 1).astype(np.float64), runs.y0, runs.y1, 4 * nthreads)
-        cnt = render_blocks_parallel(blocks, *args).sum(axis=0)
+        cnt = render_rows_parallel(nthreads, *args).sum(axis=0)
     else:
         cnt = np.zeros(2, dtype=np.int64)
-        render_block(runs.y0, runs.y1, *args, cnt)
+        render_rows(0, 1, *args, cnt)
     return RenderResult(image, n_t, int(cnt[0]), int(cnt[1]), time.perf_counter() - t_start)
 
 

@@ -131,6 +131,25 @@ def _sort_perm(nz, ng, m, buf):
 
 
 @nb.njit(cache=True)
+def segments(table):
+    """(n + 1, 8) per knot interval: the table value at its left end and the difference to its
+    right end, (r, g, b, tau, dr, dg, db, dtau); row 0 is below the first knot, row n above the
+    last (difference x - x: zero). A sample's value left + f * difference is then exactly
+    table[lo] + f * (table[hi] - table[lo]), with one subtraction fewer per sample."""
+    n = table.shape[0]
+    seg = np.empty((n + 1, 8))
+    for c in range(4):
+        seg[0, c] = table[0, c]
+        seg[0, 4 + c] = table[0, c] - table[0, c]
+        for i in range(n - 1):
+            seg[i + 1, c] = table[i, c]
+            seg[i + 1, 4 + c] = table[i + 1, c] - table[i, c]
+        seg[n, c] = table[n - 1, c]
+        seg[n, 4 + c] = table[n - 1, c] - table[n - 1, c]
+    return seg
+
+
+@nb.njit(cache=True)
 def scratch_size(ybp, r1, row_lo, row_hi, rptr, ry0):
     """The most span pieces any row can have: active triangles times the row's region runs."""
     nrows = row_hi - row_lo + 1
@@ -159,6 +178,7 @@ def render_rows(lane, nlanes, ybp, row_lo, row_hi, r1, ord3, geo, edges, gid, in
     width = image.shape[1]
     nkn = knots.shape[0]
     ngrid = kgrid.shape[0]
+    seg = segments(table)
     act_tri = np.empty(max(n, 1), dtype=np.int64)
     nact = 0
     nxt_row = row_lo  # first row whose y-bucket is not yet in act_tri
@@ -358,12 +378,10 @@ def render_rows(lane, nlanes, ybp, row_lo, row_hi, r1, ord3, geo, edges, gid, in
                 # _bracket's (lo, hi, f), found from the uniform grid over the knots (kgrid[c]:
                 # the interval at the left edge of cell c) and a short scan: O(1)
                 if nkn == 1 or s <= knots[0]:
-                    lo = 0
-                    hi = 0
+                    sg = 0
                     f = 0.0
                 elif s >= knots[nkn - 1]:
-                    lo = nkn - 1
-                    hi = nkn - 1
+                    sg = nkn
                     f = 0.0
                 else:
                     c = int((s - g0) * ginv)
@@ -373,16 +391,16 @@ def render_rows(lane, nlanes, ybp, row_lo, row_hi, r1, ord3, geo, edges, gid, in
                         lo -= 1
                     while knots[lo + 1] <= s:
                         lo += 1
-                    hi = lo + 1
-                    f = (s - knots[lo]) / (knots[hi] - knots[lo])
-                tv = table[lo, 3] + f * (table[hi, 3] - table[lo, 3])
+                    sg = lo + 1
+                    f = (s - knots[lo]) / (knots[lo + 1] - knots[lo])
+                tv = seg[sg, 3] + f * seg[sg, 7]
                 if tv <= 0.0:
                     continue
                 al = -math.expm1(-tv * dz)
                 wgt = (1.0 - A) * al
-                R += wgt * (table[lo, 0] + f * (table[hi, 0] - table[lo, 0]))
-                G += wgt * (table[lo, 1] + f * (table[hi, 1] - table[lo, 1]))
-                Bc += wgt * (table[lo, 2] + f * (table[hi, 2] - table[lo, 2]))
+                R += wgt * (seg[sg, 0] + f * seg[sg, 4])
+                G += wgt * (seg[sg, 1] + f * seg[sg, 5])
+                Bc += wgt * (seg[sg, 2] + f * seg[sg, 6])
                 A += wgt
                 if A >= ert:
                     break

@@ -43,18 +43,33 @@ def _sort3(xa, ya, xb, yb, xc, yc):
     return i0, i1, i2
 
 
+@nb.njit(cache=True)
+def _scan_ranges_part(lo, hi, vy, tris, bboxes, sub, row_lo, row_hi, r0, r1):
+    for q in range(lo, hi):
+        t = sub[q]
+        ya, yb, yc = vy[tris[t, 0]], vy[tris[t, 1]], vy[tris[t, 2]]
+        r0[q] = max(max(first_row(min(ya, min(yb, yc))), bboxes[t, 1]), row_lo)
+        r1[q] = min(min(last_row(max(ya, max(yb, yc))), bboxes[t, 3]), row_hi)
+
+
 @nb.njit(cache=True, parallel=True)
-def scan_ranges(vy, tris, bboxes, sub, row_lo, row_hi):
+def _scan_ranges_parallel(nparts, vy, tris, bboxes, sub, row_lo, row_hi, r0, r1):
+    n = sub.shape[0]
+    for k in nb.prange(nparts):
+        _scan_ranges_part(n * k // nparts, n * (k + 1) // nparts, vy, tris, bboxes, sub, row_lo, row_hi,
+                          r0, r1)
+
+
+def scan_ranges(vy, tris, bboxes, sub, row_lo: int, row_hi: int, threads: int = 1):
     """First and last scanline of the triangles `sub` (indices into tris), clipped to the box and
     to rows row_lo..row_hi (r1 < r0 when none): from the lowest and highest vertex y."""
     n = sub.shape[0]
     r0 = np.empty(n, dtype=np.int64)
     r1 = np.empty(n, dtype=np.int64)
-    for q in nb.prange(n):
-        t = sub[q]
-        ya, yb, yc = vy[tris[t, 0]], vy[tris[t, 1]], vy[tris[t, 2]]
-        r0[q] = max(max(first_row(min(ya, min(yb, yc))), bboxes[t, 1]), row_lo)
-        r1[q] = min(min(last_row(max(ya, max(yb, yc))), bboxes[t, 3]), row_hi)
+    if threads > 1:
+        _scan_ranges_parallel(threads, vy, tris, bboxes, sub, row_lo, row_hi, r0, r1)
+    else:
+        _scan_ranges_part(0, n, vy, tris, bboxes, sub, row_lo, row_hi, r0, r1)
     return r0, r1
 
 
@@ -87,21 +102,10 @@ def _slope(xa, ya, xb, yb):
     return 0.0 if yb == ya else (xb - xa) / (yb - ya)
 
 
-@nb.njit(cache=True, parallel=True)
-def prepare(vx, vy, vz, vs, tris, bboxes, interior, sub, order, r1_sub):
-    """Set-up of the triangles sub[order[p]], stored at position p (the y-bucket order):
-    ord3 (vertex ids sorted by y), last scanline r1, geo (planes), edges, box columns bx0/bx1,
-    triangle id gid and interior flag."""
-    n = order.shape[0]
-    ord3 = np.empty((n, 3), dtype=np.int64)
-    r1 = np.empty(n, dtype=np.int64)
-    geo = np.empty((n, NGEO), dtype=np.float64)
-    edges = np.empty((n, NEDGE), dtype=np.float64)
-    bx0 = np.empty(n, dtype=np.int64)
-    bx1 = np.empty(n, dtype=np.int64)
-    gid = np.empty(n, dtype=np.int64)
-    inter = np.empty(n, dtype=np.bool_)
-    for p in nb.prange(n):
+@nb.njit(cache=True)
+def _prepare_part(lo, hi, vx, vy, vz, vs, tris, bboxes, interior, sub, order, r1_sub,
+                  ord3, r1, geo, edges, bx0, bx1, gid, inter):
+    for p in range(lo, hi):
         q = order[p]
         t = sub[q]
         v0, v1, v2 = tris[t, 0], tris[t, 1], tris[t, 2]
@@ -117,28 +121,51 @@ def prepare(vx, vy, vz, vs, tris, bboxes, interior, sub, order, r1_sub):
         gid[p] = t
         inter[p] = interior[t]
         xa, ya, xb, yb, xc, yc = vx[a], vy[a], vx[b], vy[b], vx[c], vy[c]
-        e = edges[p]
-        e[EXA], e[EYA], e[EXB], e[EYB], e[EYC] = xa, ya, xb, yb, yc
-        e[ESAC] = _slope(xa, ya, xc, yc)
-        e[ESAB] = _slope(xa, ya, xb, yb)
-        e[ESBC] = _slope(xb, yb, xc, yc)
+        edges[p, EXA], edges[p, EYA], edges[p, EXB], edges[p, EYB], edges[p, EYC] = xa, ya, xb, yb, yc
+        edges[p, ESAC] = _slope(xa, ya, xc, yc)
+        edges[p, ESAB] = _slope(xa, ya, xb, yb)
+        edges[p, ESBC] = _slope(xb, yb, xc, yc)
         ex1, ey1 = xb - xa, yb - ya
         ex2, ey2 = xc - xa, yc - ya
         det = ex1 * ey2 - ey1 * ex2
         dz1, dz2 = vz[b] - vz[a], vz[c] - vz[a]
         ds1, ds2 = vs[b] - vs[a], vs[c] - vs[a]
-        g = geo[p]
-        g[X0], g[Y0], g[Z0], g[S0] = xa, ya, vz[a], vs[a]
+        geo[p, X0], geo[p, Y0], geo[p, Z0], geo[p, S0] = xa, ya, vz[a], vs[a]
         if det != 0.0 and np.isfinite(det):
             inv = 1.0 / det
-            g[ZX] = (dz1 * ey2 - dz2 * ey1) * inv
-            g[ZY] = (dz2 * ex1 - dz1 * ex2) * inv
-            g[SX] = (ds1 * ey2 - ds2 * ey1) * inv
-            g[SY] = (ds2 * ex1 - ds1 * ex2) * inv
+            geo[p, ZX] = (dz1 * ey2 - dz2 * ey1) * inv
+            geo[p, ZY] = (dz2 * ex1 - dz1 * ex2) * inv
+            geo[p, SX] = (ds1 * ey2 - ds2 * ey1) * inv
+            geo[p, SY] = (ds2 * ex1 - ds1 * ex2) * inv
         else:  # no area: covers no pixel center in exact arithmetic; clamps bound any stray sample
-            g[ZX] = g[ZY] = g[SX] = g[SY] = 0.0
-        g[ZLO] = min(vz[a], min(vz[b], vz[c]))
-        g[ZHI] = max(vz[a], max(vz[b], vz[c]))
-        g[SLO] = min(vs[a], min(vs[b], vs[c]))
-        g[SHI] = max(vs[a], max(vs[b], vs[c]))
-    return ord3, r1, geo, edges, bx0, bx1, gid, inter
+            geo[p, ZX] = geo[p, ZY] = geo[p, SX] = geo[p, SY] = 0.0
+        geo[p, ZLO] = min(vz[a], min(vz[b], vz[c]))
+        geo[p, ZHI] = max(vz[a], max(vz[b], vz[c]))
+        geo[p, SLO] = min(vs[a], min(vs[b], vs[c]))
+        geo[p, SHI] = max(vs[a], max(vs[b], vs[c]))
+
+
+@nb.njit(cache=True, parallel=True)
+def _prepare_parallel(nparts, vx, vy, vz, vs, tris, bboxes, interior, sub, order, r1_sub,
+                      ord3, r1, geo, edges, bx0, bx1, gid, inter):
+    n = order.shape[0]
+    for k in nb.prange(nparts):
+        _prepare_part(n * k // nparts, n * (k + 1) // nparts, vx, vy, vz, vs, tris, bboxes, interior,
+                      sub, order, r1_sub, ord3, r1, geo, edges, bx0, bx1, gid, inter)
+
+
+def prepare(vx, vy, vz, vs, tris, bboxes, interior, sub, order, r1_sub, threads: int = 1):
+    """Set-up of the triangles sub[order[p]], stored at position p (the y-bucket order):
+    ord3 (vertex ids sorted by y), last scanline r1, geo (planes), edges, box columns bx0/bx1,
+    triangle id gid and interior flag."""
+    n = order.shape[0]
+    out = (np.empty((n, 3), dtype=np.int64), np.empty(n, dtype=np.int64),
+           np.empty((n, NGEO), dtype=np.float64), np.empty((n, NEDGE), dtype=np.float64),
+           np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64),
+           np.empty(n, dtype=np.bool_))
+    args = (vx, vy, vz, vs, tris, bboxes, interior, sub, order, r1_sub) + out
+    if threads > 1:
+        _prepare_parallel(threads, *args)
+    else:
+        _prepare_part(0, n, *args)
+    return out

@@ -113,18 +113,20 @@ def render(scene: Scene, transfer: TransferFunction | ResolvedTransfer, *, regio
     vs = np.ascontiguousarray(scene.scalar, dtype=np.float64)
     tris = np.ascontiguousarray(scene.triangles, dtype=np.int64)
     bboxes = np.ascontiguousarray(scene.bboxes, dtype=np.int32)
-    r0, r1 = scan_ranges(vy, tris, bboxes, sub, runs.y0, runs.y1)
+    nthreads = nb.get_num_threads() if threads is None else max(1, min(int(threads), nb.config.NUMBA_NUM_THREADS))
+    parallel = nthreads > 1 and (threads is not None or n_t > PARALLEL_MIN)
+    lanes = nthreads if parallel else 1
+    r0, r1 = scan_ranges(vy, tris, bboxes, sub, runs.y0, runs.y1, lanes)
     ybo, ybp = y_buckets(r0, r1, runs.y0, runs.y1)
     interior = np.ascontiguousarray(scene.interior, dtype=np.bool_)
     ord3, r1, geo, edges, bx0, bx1, gid, inter = prepare(vx, vy, vz, vs, tris, bboxes, interior, sub,
-                                                         ybo, r1)
-    nthreads = nb.get_num_threads() if threads is None else max(1, min(int(threads), nb.config.NUMBA_NUM_THREADS))
+                                                         ybo, r1, lanes)
     args = (ybp, runs.y0, runs.y1, r1, ord3, geo, edges, gid, inter, bx0, bx1, vx, vy, vz, vs,
             runs.row_ptr, runs.run_a, runs.run_b, runs.y0,
             tf.knots, tf.table, *knot_grid(tf.knots), ert, interpolation != "linear",
             float(zscale), image)
-    if nthreads > 1 and (threads is not None or ybo.size > PARALLEL_MIN):
-        cnt = render_rows_parallel(nthreads, *args).sum(axis=0)
+    if parallel:
+        cnt = render_rows_parallel(lanes, *args).sum(axis=0)
     else:
         cnt = np.zeros(2, dtype=np.int64)
         render_rows(0, 1, *args, cnt)

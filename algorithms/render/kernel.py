@@ -56,6 +56,7 @@ def _bracket(knots, s):
 # Columns of a span piece's constants (one row of `pcs`, read-only once the row's pieces exist).
 PZROW, PZX, PSROW, PSX, PX0, PZLO, PZHI, PSLO, PSHI = range(9)
 NPC = 9
+CHUNK = 16  # samples per batch of expm1 calls
 
 
 @nb.njit(cache=True)
@@ -179,6 +180,9 @@ def render_rows(lane, nlanes, ybp, row_lo, row_hi, r1, ord3, geo, edges, gid, in
     nkn = knots.shape[0]
     ngrid = kgrid.shape[0]
     seg = segments(table)
+    c_x = np.empty(CHUNK)                # a chunk of samples: -tau dz, then alpha
+    c_sg = np.empty(CHUNK, np.int64)     # knot interval
+    c_f = np.empty(CHUNK)                # fraction in it
     act_tri = np.empty(max(n, 1), dtype=np.int64)
     nact = 0
     nxt_row = row_lo  # first row whose y-bucket is not yet in act_tri
@@ -332,78 +336,100 @@ def render_rows(lane, nlanes, ybp, row_lo, row_hi, r1, ord3, geo, edges, gid, in
                         if b_ < 0:
                             break
                 nspan += m
-            # 4. mid-point sample of every cell between consecutive faces, front to back
+            # 4. mid-point sample of every cell between consecutive faces, front to back, in
+            # chunks of CHUNK samples: (a) each cell's tau * dz, interval and fraction, (b) the
+            # chunk's expm1 calls back to back, (c) compositing in order. Each sample does the
+            # same operations as one pass would; the split only keeps expm1's call from
+            # stalling the rest. Early termination stops at the same sample (a chunk's extra
+            # expm1 calls are discarded).
             A = 0.0
             R = 0.0
             G = 0.0
             Bc = 0.0
             ext_odd = False
             in2 = pin[a_p[0]] if nspan > 0 else False
-            for k in range(nspan - 1):
-                in1 = in2
-                in2 = pin[a_p[k + 1]]
-                if not in1:
-                    ext_odd = not ext_odd
-                if not (in1 or in2 or ext_odd):
-                    continue
-                z1 = a_z[k]
-                z2 = a_z[k + 1]
-                dz = z2 - z1
-                if dz <= 0.0:
-                    continue
-                if idw:  # 3D inverse-distance over the corners of both faces (each vertex once)
-                    t1 = pq[a_p[k]]
-                    t2 = pq[a_p[k + 1]]
-                    zm = 0.5 * (z1 + z2)
-                    num = 0.0
-                    den = 0.0
-                    s = 0.0
-                    hit = False
-                    for kk in range(6):
-                        v = ord3[t1, kk] if kk < 3 else ord3[t2, kk - 3]
-                        if kk >= 3 and (v == ord3[t1, 0] or v == ord3[t1, 1] or v == ord3[t1, 2]):
-                            continue
-                        ddx, ddy, ddz = vx[v] - xc, vy[v] - yc, (vz[v] - zm) * zscale
-                        d = math.sqrt(ddx * ddx + ddy * ddy + ddz * ddz)
-                        if d == 0.0:
-                            s = vs[v]
-                            hit = True
-                            break
-                        num += vs[v] / d
-                        den += 1.0 / d
-                    if not hit:
-                        s = num / den
-                else:
-                    s = 0.5 * (a_s[k] + a_s[k + 1])
-                # _bracket's (lo, hi, f), found from the uniform grid over the knots (kgrid[c]:
-                # the interval at the left edge of cell c) and a short scan: O(1)
-                if nkn == 1 or s <= knots[0]:
-                    sg = 0
-                    f = 0.0
-                elif s >= knots[nkn - 1]:
-                    sg = nkn
-                    f = 0.0
-                else:
-                    c = int((s - g0) * ginv)
-                    c = min(max(c, 0), ngrid - 1)
-                    lo = kgrid[c]
-                    while lo > 0 and knots[lo] > s:
-                        lo -= 1
-                    while knots[lo + 1] <= s:
-                        lo += 1
-                    sg = lo + 1
-                    f = (s - knots[lo]) / (knots[lo + 1] - knots[lo])
-                tv = seg[sg, 3] + f * seg[sg, 7]
-                if tv <= 0.0:
-                    continue
-                al = -math.expm1(-tv * dz)
-                wgt = (1.0 - A) * al
-                R += wgt * (seg[sg, 0] + f * seg[sg, 4])
-                G += wgt * (seg[sg, 1] + f * seg[sg, 5])
-                Bc += wgt * (seg[sg, 2] + f * seg[sg, 6])
-                A += wgt
-                if A >= ert:
-                    break
+            k = 0
+            done = False
+            while k < nspan - 1 and not done:
+                nc = 0
+                while k < nspan - 1 and nc < CHUNK:
+                    in1 = in2
+                    in2 = pin[a_p[k + 1]]
+                    if not in1:
+                        ext_odd = not ext_odd
+                    if not (in1 or in2 or ext_odd):
+                        k += 1
+                        continue
+                    z1 = a_z[k]
+                    z2 = a_z[k + 1]
+                    dz = z2 - z1
+                    if dz <= 0.0:
+                        k += 1
+                        continue
+                    if idw:  # 3D inverse-distance over the corners of both faces (each vertex once)
+                        t1 = pq[a_p[k]]
+                        t2 = pq[a_p[k + 1]]
+                        zm = 0.5 * (z1 + z2)
+                        num = 0.0
+                        den = 0.0
+                        s = 0.0
+                        hit = False
+                        for kk in range(6):
+                            v = ord3[t1, kk] if kk < 3 else ord3[t2, kk - 3]
+                            if kk >= 3 and (v == ord3[t1, 0] or v == ord3[t1, 1] or v == ord3[t1, 2]):
+                                continue
+                            ddx, ddy, ddz = vx[v] - xc, vy[v] - yc, (vz[v] - zm) * zscale
+                            d = math.sqrt(ddx * ddx + ddy * ddy + ddz * ddz)
+                            if d == 0.0:
+                                s = vs[v]
+                                hit = True
+                                break
+                            num += vs[v] / d
+                            den += 1.0 / d
+                        if not hit:
+                            s = num / den
+                    else:
+                        s = 0.5 * (a_s[k] + a_s[k + 1])
+                    # _bracket's (lo, hi, f), found from the uniform grid over the knots (kgrid[c]:
+                    # the interval at the left edge of cell c) and a short scan: O(1)
+                    if nkn == 1 or s <= knots[0]:
+                        sg = 0
+                        f = 0.0
+                    elif s >= knots[nkn - 1]:
+                        sg = nkn
+                        f = 0.0
+                    else:
+                        c = int((s - g0) * ginv)
+                        c = min(max(c, 0), ngrid - 1)
+                        lo = kgrid[c]
+                        while lo > 0 and knots[lo] > s:
+                            lo -= 1
+                        while knots[lo + 1] <= s:
+                            lo += 1
+                        sg = lo + 1
+                        f = (s - knots[lo]) / (knots[lo + 1] - knots[lo])
+                    tv = seg[sg, 3] + f * seg[sg, 7]
+                    k += 1
+                    if tv <= 0.0:
+                        continue
+                    c_x[nc] = -tv * dz
+                    c_sg[nc] = sg
+                    c_f[nc] = f
+                    nc += 1
+                for c in range(nc):
+                    c_x[c] = -math.expm1(c_x[c])
+                for c in range(nc):
+                    al = c_x[c]
+                    sg = c_sg[c]
+                    f = c_f[c]
+                    wgt = (1.0 - A) * al
+                    R += wgt * (seg[sg, 0] + f * seg[sg, 4])
+                    G += wgt * (seg[sg, 1] + f * seg[sg, 5])
+                    Bc += wgt * (seg[sg, 2] + f * seg[sg, 6])
+                    A += wgt
+                    if A >= ert:
+                        done = True
+                        break
             image[j, i, 0] = R
             image[j, i, 1] = G
             image[j, i, 2] = Bc

@@ -22,6 +22,21 @@ Per scanline j (center yc = j + 0.5) of a block of rows:
      The parity is exact in floating point: with canonical edge crossings and half-open spans every
      pixel center is covered by an even number of faces of any closed surface (the boundary).
 Counts: spans after clipping (pieces) and pixels rasterized (span-pixel fragments) per block.
+
+Data layout (what makes it fast; every sample still does the same floating-point operations in
+the same order, so images are bit-identical to the straightforward version):
+  - triangles are prepared once (prep.prepare) in y-bucket order, edge slopes divided out, so the
+    per-row pass over the active triangles reads its tables nearly sequentially;
+  - a row's span pieces are written once into flat arrays (constants `pcs`, end, id, flags); the
+    active span list is a structure of arrays (piece index, z, s, id) that moves four words per
+    entry on a deletion or insertion instead of a whole record;
+  - samples are taken in chunks: their intervals and tau * dz first, then the expm1 calls back
+    to back, then compositing in depth order;
+  - nothing in the loops is reference counted: numba increfs and decrefs (atomically) every
+    array passed to a helper that is inlined with branches, or rebound inside a loop, which cost
+    more than the rendering itself. So the hot helpers take scalars or are written out, the
+    scratch arrays are sized once for the fullest row (scratch_size) and never rebound;
+  - threads take rows round-robin (render_rows_parallel): balanced whatever the image.
 """
 from __future__ import annotations
 

@@ -195,6 +195,8 @@ def render_rows(lane, nlanes, ybp, row_lo, row_hi, r1, ord3, geo, edges, gid, in
     nkn = knots.shape[0]
     ngrid = kgrid.shape[0]
     seg = segments(table)
+    k_first = knots[0]
+    k_last = knots[nkn - 1]
     c_x = np.empty(CHUNK)                # a chunk of samples: -tau dz, then alpha
     c_sg = np.empty(CHUNK, np.int64)     # knot interval
     c_f = np.empty(CHUNK)                # fraction in it
@@ -407,10 +409,10 @@ def render_rows(lane, nlanes, ybp, row_lo, row_hi, r1, ord3, geo, edges, gid, in
                         s = 0.5 * (a_s[k] + a_s[k + 1])
                     # _bracket's (lo, hi, f), found from the uniform grid over the knots (kgrid[c]:
                     # the interval at the left edge of cell c) and a short scan: O(1)
-                    if nkn == 1 or s <= knots[0]:
+                    if nkn == 1 or s <= k_first:
                         sg = 0
                         f = 0.0
-                    elif s >= knots[nkn - 1]:
+                    elif s >= k_last:
                         sg = nkn
                         f = 0.0
                     else:

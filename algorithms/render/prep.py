@@ -112,9 +112,10 @@ def _prepare_part(lo, hi, vx, vy, vz, vs, tris, bboxes, interior, sub, order, r1
         i0, i1, i2 = _sort3(vx[v0], vy[v0], vx[v1], vy[v1], vx[v2], vy[v2])
         vv = (v0, v1, v2)
         a, b, c = vv[i0], vv[i1], vv[i2]
-        ord3[p, 0] = a
-        ord3[p, 1] = b
-        ord3[p, 2] = c
+        if ord3.shape[0] == order.shape[0]:
+            ord3[p, 0] = a
+            ord3[p, 1] = b
+            ord3[p, 2] = c
         r1[p] = r1_sub[q]
         bx0[p] = bboxes[t, 0]
         bx1[p] = bboxes[t, 2]
@@ -154,14 +155,17 @@ def _prepare_parallel(nparts, vx, vy, vz, vs, tris, bboxes, interior, sub, order
                       sub, order, r1_sub, ord3, r1, geo, edges, bx0, bx1, gid, inter)
 
 
-def prepare(vx, vy, vz, vs, tris, bboxes, interior, sub, order, r1_sub, threads: int = 1):
+def prepare(vx, vy, vz, vs, tris, bboxes, interior, sub, order, r1_sub, threads: int = 1,
+            with_ord3: bool = True):
     """Set-up of the triangles sub[order[p]], stored at position p (the y-bucket order):
-    ord3 (vertex ids sorted by y), last scanline r1, geo (planes), edges, box columns bx0/bx1,
-    triangle id gid and interior flag."""
+    ord3 (vertex ids sorted by y; only `with_ord3`, else one unused row), last scanline r1, geo
+    (planes), edges, box columns bx0/bx1, triangle id gid and interior flag. Integers are int32
+    (screen rows and columns, triangle ids): the tables are written once per frame, and their
+    size is what this pass costs."""
     n = order.shape[0]
-    out = (np.empty((n, 3), dtype=np.int64), np.empty(n, dtype=np.int64),
+    out = (np.empty((n if with_ord3 else 1, 3), dtype=np.int64), np.empty(n, dtype=np.int32),
            np.empty((n, NGEO), dtype=np.float64), np.empty((n, NEDGE), dtype=np.float64),
-           np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64),
+           np.empty(n, dtype=np.int32), np.empty(n, dtype=np.int32), np.empty(n, dtype=np.int32),
            np.empty(n, dtype=np.bool_))
     args = (vx, vy, vz, vs, tris, bboxes, interior, sub, order, r1_sub) + out
     if threads > 1:

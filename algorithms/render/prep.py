@@ -75,9 +75,10 @@ def scan_ranges(vy, tris, bboxes, sub, row_lo: int, row_hi: int, threads: int = 
 
 @nb.njit(cache=True)
 def y_buckets(r0, r1, row_lo, row_hi):
-    """Counting sort of the triangles by first scanline (the y-bucket): (order, bucket_ptr) with
-    the triangles starting on row j at order[bucket_ptr[j-row_lo]:bucket_ptr[j-row_lo+1]].
-    Triangles crossing no row of the range are left out."""
+    """Counting sort of the triangles by first scanline (the y-bucket): (order, bucket_ptr, pos)
+    with the triangles starting on row j at order[bucket_ptr[j-row_lo]:bucket_ptr[j-row_lo+1]]
+    and pos the inverse (order[pos[q]] == q; -1 for a triangle crossing no row of the range,
+    which is left out)."""
     nrows = row_hi - row_lo + 1
     cnt = np.zeros(nrows + 1, dtype=np.int64)
     for q in range(r0.shape[0]):
@@ -88,12 +89,14 @@ def y_buckets(r0, r1, row_lo, row_hi):
     ptr = cnt.copy()
     fill = cnt[:-1].copy()
     order = np.empty(cnt[nrows], dtype=np.int64)
+    pos = np.full(r0.shape[0], -1, dtype=np.int64)
     for q in range(r0.shape[0]):
         if r1[q] >= r0[q]:
             k = r0[q] - row_lo
             order[fill[k]] = q
+            pos[q] = fill[k]
             fill[k] += 1
-    return order, ptr
+    return order, ptr, pos
 
 
 @nb.njit(cache=True, inline="always")
@@ -103,16 +106,20 @@ def _slope(xa, ya, xb, yb):
 
 
 @nb.njit(cache=True)
-def _prepare_part(lo, hi, vx, vy, vz, vs, tris, bboxes, interior, sub, order, r1_sub,
+def _prepare_part(lo, hi, vx, vy, vz, vs, tris, bboxes, interior, sub, pos, r1_sub,
                   ord3, r1, geo, edges, bx0, bx1, gid, inter):
-    for p in range(lo, hi):
-        q = order[p]
+    # in the triangles' own order (mesh order: neighbours share vertices, reads stay in cache),
+    # each written to its y-bucket position
+    for q in range(lo, hi):
+        p = pos[q]
+        if p < 0:
+            continue
         t = sub[q]
         v0, v1, v2 = tris[t, 0], tris[t, 1], tris[t, 2]
         i0, i1, i2 = _sort3(vx[v0], vy[v0], vx[v1], vy[v1], vx[v2], vy[v2])
         vv = (v0, v1, v2)
         a, b, c = vv[i0], vv[i1], vv[i2]
-        if ord3.shape[0] == order.shape[0]:
+        if ord3.shape[0] == r1.shape[0]:
             ord3[p, 0] = a
             ord3[p, 1] = b
             ord3[p, 2] = c
@@ -147,17 +154,18 @@ def _prepare_part(lo, hi, vx, vy, vz, vs, tris, bboxes, interior, sub, order, r1
 
 
 @nb.njit(cache=True, parallel=True)
-def _prepare_parallel(nparts, vx, vy, vz, vs, tris, bboxes, interior, sub, order, r1_sub,
+def _prepare_parallel(nparts, vx, vy, vz, vs, tris, bboxes, interior, sub, pos, r1_sub,
                       ord3, r1, geo, edges, bx0, bx1, gid, inter):
-    n = order.shape[0]
+    n = pos.shape[0]
     for k in nb.prange(nparts):
         _prepare_part(n * k // nparts, n * (k + 1) // nparts, vx, vy, vz, vs, tris, bboxes, interior,
-                      sub, order, r1_sub, ord3, r1, geo, edges, bx0, bx1, gid, inter)
+                      sub, pos, r1_sub, ord3, r1, geo, edges, bx0, bx1, gid, inter)
 
 
-def prepare(vx, vy, vz, vs, tris, bboxes, interior, sub, order, r1_sub, threads: int = 1,
+def prepare(vx, vy, vz, vs, tris, bboxes, interior, sub, order, pos, r1_sub, threads: int = 1,
             with_ord3: bool = True):
-    """Set-up of the triangles sub[order[p]], stored at position p (the y-bucket order):
+    """Set-up of the triangles sub[order[p]], stored at position p (the y-bucket order; pos is
+    the inverse of order, y_buckets' third result):
     ord3 (vertex ids sorted by y; only `with_ord3`, else one unused row), last scanline r1, geo
     (planes), edges, box columns bx0/bx1, triangle id gid and interior flag. Integers are int32
     (screen rows and columns, triangle ids): the tables are written once per frame, and their
@@ -167,9 +175,9 @@ def prepare(vx, vy, vz, vs, tris, bboxes, interior, sub, order, r1_sub, threads:
            np.empty((n, NGEO), dtype=np.float64), np.empty((n, NEDGE), dtype=np.float64),
            np.empty(n, dtype=np.int32), np.empty(n, dtype=np.int32), np.empty(n, dtype=np.int32),
            np.empty(n, dtype=np.bool_))
-    args = (vx, vy, vz, vs, tris, bboxes, interior, sub, order, r1_sub) + out
+    args = (vx, vy, vz, vs, tris, bboxes, interior, sub, pos, r1_sub) + out
     if threads > 1:
         _prepare_parallel(threads, *args)
     else:
-        _prepare_part(0, n, *args)
+        _prepare_part(0, pos.shape[0], *args)
     return out

@@ -117,10 +117,10 @@ def render(scene: Scene, transfer: TransferFunction | ResolvedTransfer, *, regio
     parallel = nthreads > 1 and (threads is not None or n_t > PARALLEL_MIN)
     lanes = nthreads if parallel else 1
     r0, r1 = scan_ranges(vy, tris, bboxes, sub, runs.y0, runs.y1, lanes)
-    ybo, ybp = y_buckets(r0, r1, runs.y0, runs.y1)
+    ybo, ybp, pos = y_buckets(r0, r1, runs.y0, runs.y1)
     interior = np.ascontiguousarray(scene.interior, dtype=np.bool_)
     ord3, r1, geo, edges, bx0, bx1, gid, inter = prepare(vx, vy, vz, vs, tris, bboxes, interior, sub,
-                                                         ybo, r1, lanes, interpolation != "linear")
+                                                         ybo, pos, r1, lanes, interpolation != "linear")
     args = (ybp, runs.y0, runs.y1, r1, ord3, geo, edges, gid, inter, bx0, bx1, vx, vy, vz, vs,
             runs.row_ptr, runs.run_a, runs.run_b, runs.y0,
             tf.knots, tf.table, *knot_grid(tf.knots), ert, interpolation != "linear",

@@ -31,9 +31,9 @@ def test_prepared_spans_equal_raster_span_at(xy, zs):
     r0, r1 = scan_ranges(y, tris, bboxes, sub, 0, 7)
     i0, i1, i2 = sort3_by_y(x, y)
     assert r0[0] == max(first_row(y[i0]), 0) and r1[0] == min(last_row(y[i2]), 7)
-    order, _ = y_buckets(r0, r1, 0, 7)
+    order, _, pos = y_buckets(r0, r1, 0, 7)
     ord3, r1p, geo, edges, bx0, bx1, gid, inter = prepare(
-        x, y, vz, vs, tris, bboxes, np.ones(1, bool), sub, np.zeros(1, np.int64), r1)
+        x, y, vz, vs, tris, bboxes, np.ones(1, bool), sub, np.zeros(1, np.int64), np.zeros(1, np.int64), r1)
     assert list(ord3[0]) == [i0, i1, i2]
     for j in range(int(r0[0]), int(r1[0]) + 1):
         yc = j + 0.5

@@ -9,9 +9,10 @@ own range, which keeps nearly edge-on triangles (tiny projected area, huge gradi
 
 The prepared arrays are stored in y-bucket order (by first scanline, then by triangle), the order
 in which the scanline loop activates triangles, so that its per-row pass over the active triangles
-reads them nearly sequentially. Each triangle's edges are kept as (start, slope) in the canonical
-orientation of raster.edge_x_at, slopes divided out once: x at a scanline is then the same
-start + (y - ya) * slope that edge_x_at computes, bit for bit.
+reads them nearly sequentially; they are computed in the triangles' own (mesh) order, each written
+to its position, so that the vertex reads stay in cache. Each triangle's edges are kept as
+(start, slope) in the canonical orientation of raster.edge_x_at, slopes divided out once: x at a
+scanline is then the same start + (y - ya) * slope that edge_x_at computes, bit for bit.
 """
 from __future__ import annotations
 

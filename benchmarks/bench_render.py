@@ -58,14 +58,14 @@ def load_before(checkout: str):
 
 
 def _alternating(fns, repeat):
-    """Minimum wall time of each function over `repeat` rounds, the functions taking turns."""
-    best = [float("inf")] * len(fns)
+    """Wall times of each function over `repeat` rounds, the functions taking turns."""
+    times = [[] for _ in fns]
     for _ in range(repeat):
         for k, fn in enumerate(fns):
             t = time.perf_counter()
             fn()
-            best[k] = min(best[k], time.perf_counter() - t)
-    return best
+            times[k].append(time.perf_counter() - t)
+    return times
 
 
 def _min_time(fn, repeat):
@@ -139,9 +139,9 @@ def main() -> None:
                                             and (old.N_T, old.N_S, old.N_P) == (new.N_T, new.N_S, new.N_P))
                     fns.append(lambda th=th: before(sc, tf, threads=th))
                 times = _alternating(fns, a.repeat)
-                row[key] = times[0]
+                row[key], row[key + "_max"] = min(times[0]), max(times[0])
                 if before is not None:
-                    row["before_" + key] = times[1]
+                    row["before_" + key], row["before_" + key + "_max"] = min(times[1]), max(times[1])
             row["fragments_per_s"] = r.N_P / row["render_s"]
             row["spans_per_s"] = r.N_S / row["render_s"]
             if before is not None:
@@ -210,7 +210,14 @@ def _write_results(a, res: dict, loads: list[float]) -> None:
             "fragments = span pixels N_P (one active-list entry and, between faces, one sample each); "
             "spans = N_S. tetrahedra: 5 per hexahedral cell of the grid.",
             f"Load average (1 min) while measuring: {min(loads):.2f} to {max(loads):.2f} on "
-            f"{os.cpu_count()} cores.",
+            f"{os.cpu_count()} cores (other work may share the machine).",
+            "Spread (min to max over the runs), after / before: " + "; ".join(
+                f"{r['dataset']} 1 thread {r['render_1thread_s']:.3f}-{r['render_1thread_s_max']:.3f} s"
+                + (f" / {r['before_render_1thread_s']:.3f}-{r['before_render_1thread_s_max']:.3f} s"
+                   if "before_render_s" in r else "")
+                + f", {res['numba_threads']} threads {r['render_s']:.3f}-{r['render_s_max']:.3f} s"
+                + (f" / {r['before_render_s']:.3f}-{r['before_render_s_max']:.3f} s" if "before_render_s" in r else "")
+                for r in res["rows"]) + ".",
         ],
     }
     with open(a.results, "w") as f:

@@ -120,7 +120,7 @@ def load_machine(machine: str | Path = "parsytec-cc", overrides: dict[str, Any] 
 
 
 def simulate(scene: "Scene", decomposition: "Decomposition", machine: "str | Machine" = "parsytec-cc",
-             network: str = "discrete-event", render_counts: str = "exact") -> "FrameResult":
+             network: str = "max-plus", render_counts: str = "exact") -> "FrameResult":
     """One sort-first frame of ``decomposition`` simulated on ``machine``: the phases T_BB, T_WL,
     T_GS, T_S, T_R, T_render (consecutive, adding up to ``total``), the sequential time and speedups.
     ``render_counts``: ``exact`` (each region's true N_T, N_S, N_P) or ``bbox``.

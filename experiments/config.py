@@ -21,7 +21,7 @@ from sortfirst.algorithms.errors import InputError
 PLOTS = ("replication_vs_P", "li_vs_P", "li_vs_mesh", "times_vs_P", "times_vs_mesh", "speedup_render",
          "speedup_total", "timeline", "bandwidth", "latency", "table4")
 FIDELITY = {  # key -> (allowed values, default); see docs/runs.md
-    "network": (("discrete-event", "flow", "analytic", "none"), "discrete-event"),
+    "network": (("max-plus", "discrete-event", "flow", "analytic", "none"), "max-plus"),
     "render_counts": (("exact", "bbox", "full"), "exact"),
 }
 

@@ -1,9 +1,9 @@
 """`sortfirst bench-fidelity CONFIG`: run time against prediction error of the fidelity settings.
 
-The sweep runs once at the highest fidelity (discrete-event network, exact rasterized counts, the
+The sweep runs once at the highest fidelity (the config's event network, exact rasterized counts, the
 config's meshes and views), then once per lower setting, each changing one knob:
 
-- network: `analytic` (closed-form per round) instead of the discrete-event simulation;
+- network: `analytic` (closed-form per round) instead of the ordered-channel simulation;
 - render_counts: `bbox` (Section 2.1's bounding-box approximation) instead of exact counts;
 - mesh: the coarse mesh halved and quartered (2D-array algorithms);
 - views: the first view only, or the first two, instead of all.
@@ -27,7 +27,7 @@ KEYS = ("dataset", "algorithm", "P", "workload", "machine", "overrides")
 def settings_ladder(cfg) -> list[tuple[str, dict]]:
     """(label, config changes) from the highest fidelity down."""
     simulated = cfg.fidelity["network"] != "none"
-    ladder = [("reference (discrete-event, exact counts)" if simulated else "reference (metrics only)", {})]
+    ladder = [(f"reference ({cfg.fidelity['network']}, exact counts)" if simulated else "reference (metrics only)", {})]
     if simulated:  # the network and count knobs only matter when frames are simulated
         ladder.append(("network=analytic", {"fidelity": {**cfg.fidelity, "network": "analytic"}}))
         ladder.append(("render_counts=bbox", {"fidelity": {**cfg.fidelity, "render_counts": "bbox"}}))

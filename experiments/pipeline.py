@@ -67,7 +67,7 @@ class Settings:
     data_dir: str | None = None
     distribution: str = "block"
     seed: int = 0
-    network: str = "discrete-event"     # | "flow" (max-min fair) | "analytic" (closed form) | "none" (metrics only)
+    network: str = "max-plus"           # | "discrete-event" (SimPy, same numbers) | "flow" | "analytic" | "none"
     render_counts: str = "exact"        # exact | bbox | full
     alphas: tuple | None = None         # ((name, value), ...) or None
     gather: bool = False

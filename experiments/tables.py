@@ -55,7 +55,8 @@ COLUMNS: dict[str, tuple[str, str]] = {  # column -> (unit, description)
     "speedup": ("1", "sequential / total"),
     "speedup_render": ("1", "sequential / slowest node's rendering time"),
     "render_max": ("s", "slowest node's rendering time"),
-    "events": ("events", "events of the discrete-event simulation"),
+    "events": ("events", "work of the network model: SimPy events (discrete-event, flow), actions + "
+                         "message hops + arrivals (max-plus), round evaluations (analytic)"),
     "messages": ("messages", "messages sent in the frame"),
     "bytes": ("bytes", "bytes sent in the frame"),
     "N_T_max": ("triangles", "most triangles rendered by one node"),

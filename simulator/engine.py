@@ -56,16 +56,23 @@ class RunResult:
     link_use: list | None = None
 
 
-ENGINE_MODELS = ("discrete-event", "flow")
+ENGINE_MODELS = ("discrete-event", "flow", "max-plus")
 
 
 def run(prog: Program, topology, latency_s: float, switch_delay_s: float,
         model: str = "discrete-event", record: bool = False) -> RunResult:
     """Simulate `prog` on `topology` (sortfirst.machine_models.topology.Topology); `model` is the
-    network: "discrete-event" (ordered channels, above) or "flow" (max-min fair sharing).
-    record: also keep every node activity and channel use (for traces; the times do not change)."""
+    network: "discrete-event" (ordered channels, above), "max-plus" (the same model evaluated
+    without SimPy, simulator/maxplus.py: bit-identical times) or "flow" (max-min fair sharing).
+    record: also keep every node activity and channel use (for traces; the times do not change;
+    "max-plus" runs the SimPy engine then, see simulator/maxplus.py)."""
     if model not in ENGINE_MODELS:
         raise ValueError(f"network model {model!r}: one of {', '.join(ENGINE_MODELS)}")
+    if model == "max-plus":
+        if not record:
+            from .maxplus import run_maxplus
+            return run_maxplus(prog, topology, latency_s, switch_delay_s)
+        model = "discrete-event"
     env = simpy.Environment()
     P, S, M = prog.P, len(prog.steps), prog.messages
     routes = [topology.route(s, d) for s, d in zip(prog.src, prog.dst)]

@@ -90,8 +90,9 @@ def build_program(fp: FrameProgram, machine: Machine) -> Program:
 
 def simulate_frame(program: FrameProgram, machine: Machine, topology: Topology | None = None,
                    model: str = "discrete-event", record: bool = False) -> FrameResult:
-    """Simulate one sort-first frame of `program` on `machine` with the SimPy engine; `model` is the
-    engine's network ("discrete-event": ordered channels; "flow": max-min fair sharing).
+    """Simulate one sort-first frame of `program` on `machine` with engine.run; `model` is the
+    engine's network ("discrete-event": ordered channels in SimPy; "max-plus": the same without
+    SimPy; "flow": max-min fair sharing).
     record: keep what every node and channel did, for the full trace (simulator/trace.py)."""
     t0 = time.perf_counter()
     P = program.P
@@ -140,8 +141,8 @@ def _timeline(prog: Program, res) -> pd.DataFrame:
     }).sort_values(["node", "step"], kind="stable").reset_index(drop=True)
 
 
-NETWORK_MODELS = ("discrete-event", "flow", "analytic")
-DEFAULT_NETWORK = "discrete-event"
+NETWORK_MODELS = ("max-plus", "discrete-event", "flow", "analytic")
+DEFAULT_NETWORK = "max-plus"
 
 
 def check_network(network: str, where: str = "network") -> str:
@@ -152,10 +153,12 @@ def check_network(network: str, where: str = "network") -> str:
 
 def simulate(program: FrameProgram, machine: Machine, network: str = DEFAULT_NETWORK,
              topology: Topology | None = None, record: bool = False) -> FrameResult:
-    """The frame at a network fidelity: "discrete-event" (the SimPy engine with ordered channels),
-    "flow" (the SimPy engine with max-min fair bandwidth sharing) or "analytic" (closed-form
-    rounds, simulator/analytic.py: much faster, approximate under contention)."""
-    if network in ("discrete-event", "flow"):
+    """The frame at a network fidelity: "max-plus" (the ordered channels evaluated directly,
+    simulator/maxplus.py: the same numbers as "discrete-event", faster), "discrete-event" (the
+    SimPy engine with ordered channels, the reference), "flow" (the SimPy engine with max-min
+    fair bandwidth sharing) or "analytic" (closed-form rounds, simulator/analytic.py: much faster,
+    approximate under contention)."""
+    if network in ("max-plus", "discrete-event", "flow"):
         return simulate_frame(program, machine, topology, network, record)
     if network == "analytic":
         from .analytic import simulate_frame_analytic

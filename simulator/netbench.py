@@ -22,7 +22,7 @@ from .engine import run
 from .program import Program
 
 PATTERNS = ("pingpong", "alltoall", "allreduce", "broadcast")
-NETWORKS = ("discrete-event", "flow", "analytic")
+NETWORKS = ("max-plus", "discrete-event", "flow", "analytic")
 
 
 def build(pattern: str, P: int, nbytes: int, machine: Machine) -> Program:
@@ -48,9 +48,9 @@ def build(pattern: str, P: int, nbytes: int, machine: Machine) -> Program:
 
 
 def netbench(machine: Machine, P: int, pattern: str, nbytes: int, topology: Topology | None = None,
-             network: str = "discrete-event", trace_out: str | None = None) -> dict:
-    """Time `pattern` on the first P nodes with the network model `network` (discrete-event, flow
-    or analytic); `trace_out`: write the Chrome trace (engine models only)."""
+             network: str = "max-plus", trace_out: str | None = None) -> dict:
+    """Time `pattern` on the first P nodes with the network model `network` (max-plus,
+    discrete-event, flow or analytic); `trace_out`: write the Chrome trace (engine models only)."""
     if network not in NETWORKS:
         raise InputError(f"--network {network!r}: one of {', '.join(NETWORKS)}")
     if not 1 <= P <= machine.nodes:
@@ -58,7 +58,7 @@ def netbench(machine: Machine, P: int, pattern: str, nbytes: int, topology: Topo
     if nbytes < 1:
         raise InputError(f"--bytes {nbytes}: must be >= 1")
     if trace_out is not None and network == "analytic":
-        raise InputError("--trace-out: traces need an event model (--network discrete-event or flow)")
+        raise InputError("--trace-out: traces need an event model (--network max-plus, discrete-event or flow)")
     t0 = time.perf_counter()
     prog = build(pattern, P, nbytes, machine)
     topo = topology or topology_for(machine)

@@ -47,8 +47,8 @@ def add_arguments(p) -> None:
     p.add_argument("--measured", default=None, metavar="TABLE.csv",
                    help="fit the unit costs to measured phase times (columns dataset, view, algorithm, P "
                         "and any of T_BB, T_WL, T_GS, T_S, T_R, T_render, total) instead of the paper's 59.6 s")
-    p.add_argument("--network", default="discrete-event", choices=("discrete-event", "flow", "analytic"),
-                   help="simulator used by --measured for the communication part (default discrete-event)")
+    p.add_argument("--network", default="max-plus", choices=("max-plus", "discrete-event", "flow", "analytic"),
+                   help="simulator used by --measured for the communication part (default max-plus)")
     p.add_argument("--out", default=None, metavar="FILE.yaml", help="write a machine file with the fitted costs")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     _add_host_arguments(p)

@@ -11,8 +11,9 @@ def add_arguments(p) -> None:
     p.add_argument("-P", type=int, required=True, dest="P", help="number of nodes taking part")
     p.add_argument("--pattern", required=True, choices=("pingpong", "alltoall", "allreduce", "broadcast"))
     p.add_argument("--bytes", type=int, required=True, dest="nbytes", metavar="N", help="message / vector size in bytes")
-    p.add_argument("--network", default="discrete-event", choices=("discrete-event", "flow", "analytic"),
-                   help="network model (default discrete-event: ordered channels; flow: max-min fair sharing)")
+    p.add_argument("--network", default="max-plus", choices=("max-plus", "discrete-event", "flow", "analytic"),
+                   help="network model (default max-plus: ordered channels evaluated directly; discrete-event: "
+                        "the same in SimPy; flow: max-min fair sharing)")
     p.add_argument("--trace-out", default=None, metavar="F.json",
                    help="write the Chrome trace (messages with flow arrows, link counters; not with analytic)")
     add_machine_args(p)

@@ -17,9 +17,10 @@ def add_arguments(p) -> None:
                    help="initial distribution of the primitives over the processors (default block)")
     p.add_argument("--gather", action="store_true",
                    help="add a final gather of the sub-images to node 0 (off by default, as in the paper)")
-    p.add_argument("--network", default="discrete-event", choices=("discrete-event", "flow", "analytic"),
-                   help="network model: SimPy with ordered channels (discrete-event, default), SimPy with "
-                        "max-min fair bandwidth sharing (flow), or closed form (analytic)")
+    p.add_argument("--network", default="max-plus", choices=("max-plus", "discrete-event", "flow", "analytic"),
+                   help="network model: ordered channels evaluated directly (max-plus, default), the same "
+                        "in SimPy (discrete-event: identical numbers, slower), SimPy with max-min fair "
+                        "bandwidth sharing (flow), or closed form (analytic)")
     p.add_argument("--trace-out", default=None, metavar="F.json", help="write the Chrome trace-event timeline")
 
 

@@ -25,35 +25,18 @@ Transfer model (documented in docs/model.md, tested with closed forms):
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import simpy
 
 from .program import BEGIN, BUSY, END, RECV, SEND, Program
+from .result import RunResult
+
+__all__ = ["ENGINE_MODELS", "RunResult", "run"]
 
 
 def _events_scheduled(env: simpy.Environment) -> int:
     """Events the environment scheduled (all are processed by run()): SimPy numbers each one."""
     return next(env._eid)  # simpy 4: an itertools.count, one id per scheduled event
-
-
-@dataclass
-class RunResult:
-    step_start: np.ndarray   # (P, S) start of each step on each node (nan: node not in step)
-    step_end: np.ndarray     # (P, S)
-    step_busy: np.ndarray    # (P, S) seconds of computation inside the step
-    step_wait: np.ndarray    # (P, S) seconds blocked in receives inside the step
-    arrival: np.ndarray      # (M,) arrival time of every message
-    bytes_sent: np.ndarray   # (P,)
-    bytes_received: np.ndarray
-    events: int
-    finish: np.ndarray       # (P,) time each node ends its program
-    post: np.ndarray | None = None  # (M,) when each message was posted (after its start-up)
-    # with record=True: what each node did, (node, step, what, t0, t1) with what in compute | startup
-    # | wait, and when each message used each channel of its route, (message, channel, t0, t1)
-    activity: list | None = None
-    link_use: list | None = None
 
 
 ENGINE_MODELS = ("discrete-event", "flow", "max-plus")
@@ -69,10 +52,12 @@ def run(prog: Program, topology, latency_s: float, switch_delay_s: float,
     if model not in ENGINE_MODELS:
         raise ValueError(f"network model {model!r}: one of {', '.join(ENGINE_MODELS)}")
     if model == "max-plus":
+        from .maxplus import run_maxplus, work_count
         if not record:
-            from .maxplus import run_maxplus
             return run_maxplus(prog, topology, latency_s, switch_delay_s)
-        model = "discrete-event"
+        res = run(prog, topology, latency_s, switch_delay_s, "discrete-event", True)
+        res.events = work_count(prog, topology)  # what max-plus reports, with or without record
+        return res
     env = simpy.Environment()
     P, S, M = prog.P, len(prog.steps), prog.messages
     routes = [topology.route(s, d) for s, d in zip(prog.src, prog.dst)]

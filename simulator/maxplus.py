@@ -24,6 +24,7 @@ import numba as nb
 import numpy as np
 
 from .program import BEGIN, BUSY, END, RECV, SEND, Program
+from .result import RunResult
 
 MAXPLUS = "max-plus"
 
@@ -235,10 +236,15 @@ def _sweep(P, S, ptr, codes, iargs, fargs, rids, rptr, nbytes, rch, rpt, nch, in
     return step_start, step_end, step_busy, step_wait, arrival, posted, finish, events
 
 
+def work_count(prog: Program, topology) -> int:
+    """The `events` of a completed max-plus run: every action, every message hop, every arrival."""
+    return (sum(map(len, prog.actions)) + sum(len(topology.route(s, d)) for s, d in zip(prog.src, prog.dst))
+            + prog.messages)
+
+
 def run_maxplus(prog: Program, topology, latency_s: float, switch_delay_s: float):
     """Evaluate `prog` on `topology` in the ordered-channel model; a RunResult equal to
     engine.run(..., model="discrete-event") in every time (record: see the module docstring)."""
-    from .engine import RunResult
     P, S, M = prog.P, len(prog.steps), prog.messages
     ptr, codes, iargs, fargs, rids, rptr = flatten(prog)
     routes = [topology.route(s, d) for s, d in zip(prog.src, prog.dst)]

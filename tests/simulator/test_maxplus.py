@@ -238,6 +238,7 @@ def test_max_plus_is_the_default_and_record_runs_the_reference(machines, scene):
     _, rb, _ = b.record
     assert ra.activity == rb.activity and ra.link_use == rb.link_use and rb.activity
     assert a.timeline.equals(b.timeline)
+    assert b.events == simulate(fp, m).events  # events do not depend on record
 
 
 # --- deadlocks -----------------------------------------------------------------------------------

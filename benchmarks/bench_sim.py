@@ -1,91 +1,147 @@
-"""Simulator benchmark: simulated events per wall-clock second, and the wall time to simulate one
-frame at P = 16 (parsytec-cc) and P = 128 (parsytec-cc-128), with the real algorithm's own run
-time (decomposition, region counts) reported separately. Target: simulation <= 2 s at P = 128.
+"""Simulator benchmark: wall time and events per second of one frame per network model.
 
-    .venv/bin/python benchmarks/bench_sim.py [--dataset bluntfin] [--algorithms OHD ORB-1D] [--repeat 3]
+A real frame (bluntfin view 0, 512 x 512, HJD with the default mesh, count workload: T_BB, the
+fill and global sums of the 2D arrays, the jagged subdivision, the redistribution exchange,
+rendering) at P = 16 (parsytec-cc), 128 (parsytec-cc-128) and 1024 (the same machine family
+scaled to 1024 nodes: a k = 16 fat tree of 16-port boards, 8 nodes per board), and the netbench
+all-to-all of 10 kB, each simulated by every network model: discrete-event (SimPy, ordered
+channels: the reference), max-plus (the same model without an event queue), flow (SimPy, max-min
+fair sharing) and analytic (closed form). Wall = best of --repeat interleaved runs (the spread is
+reported), after one warm-up run (numba kernels compiled, routes cached). Also checks that
+max-plus and discrete-event give the same simulated times (==).
+
+    .venv/bin/python benchmarks/bench_sim.py [--dataset bluntfin] [--algorithm HJD] [--P 16 128 1024]
+        [--models discrete-event max-plus flow analytic] [--repeat 3] [--out benchmarks/results/simulator.json]
 """
 from __future__ import annotations
 
 import argparse
+import datetime
 import json
-import platform
+import os
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
+import yaml
+
+MODELS = ("discrete-event", "max-plus", "flow", "analytic")
+OUT = Path(__file__).resolve().parent / "results" / "simulator.json"
 
 
-def bench_netbench(repeat: int, cases=(("parsytec-cc", 16), ("parsytec-cc-128", 128), ("ideal", 128))) -> list[dict]:
+def machine_for(P: int):
     from sortfirst.machine_models.spec import load_machine
-    from sortfirst.machine_models.topology import topology_for
-    from sortfirst.simulator.netbench import netbench
-    rows = []
-    for name, P in cases:
-        m = load_machine(name)
-        topo = topology_for(m)
-        netbench(m, P, "alltoall", 10_000, topo)  # routes cached, as in a sweep
-        best = min((netbench(m, P, "alltoall", 10_000, topo) for _ in range(repeat)), key=lambda r: r["wall_seconds"])
-        rows.append({"what": "netbench alltoall 10 kB", "machine": name, "P": P, "messages": best["messages"],
-                     "events": best["events"], "wall_s": best["wall_seconds"],
-                     "events_per_s": best["events"] / best["wall_seconds"], "simulated_s": best["seconds"]})
-    return rows
+    if P <= 16:
+        return load_machine("parsytec-cc")
+    if P <= 128:
+        return load_machine("parsytec-cc-128")
+    with tempfile.TemporaryDirectory() as tmp:
+        f = Path(tmp) / "cc1024.yaml"
+        f.write_text(yaml.safe_dump({"extends": "parsytec-cc-128", "name": "parsytec-cc-1024", "nodes": 1024,
+                                     "network": {"topology": "fat-tree", "board_ports": 16, "nodes_per_board": 8}}))
+        return load_machine(str(f))
 
 
-def bench_frames(dataset: str, algorithms: list[str], repeat: int, size: int = 512,
-                 cases=(("parsytec-cc", 16), ("parsytec-cc-128", 128))) -> list[dict]:
-    from sortfirst.algorithms.workload.context import WorkloadContext
+def frame_program(scene, alg: str, P: int, m, size: int):
     from sortfirst.algorithms.decompose.registry import decompose
     from sortfirst.algorithms.render.counts import frame_counts, region_counts
-    from sortfirst.algorithms.scene.build import build_scene
+    from sortfirst.algorithms.workload.context import WorkloadContext
     from sortfirst.experiments.pipeline import block_counts, workload_model
-    from sortfirst.machine_models.spec import load_machine
-    from sortfirst.machine_models.topology import topology_for
-    from sortfirst.simulator.frame import FrameProgram, simulate_frame
+    from sortfirst.simulator.frame import FrameProgram
+    ctx = WorkloadContext(scene.bboxes, size, size, workload_model("count", m),
+                          source=scene.source, total=scene.triangles_total)
+    d = decompose(alg, ctx, P)
+    counts = region_counts(scene, d.owner, d.indptr, d.indices, P)
+    return FrameProgram(d.work, block_counts(scene.triangles_total, P), counts, frame_counts(scene).true[0])
 
-    t = time.perf_counter()
-    scene = build_scene(dataset, "0", size, size)
-    t_scene = time.perf_counter() - t
-    seq = frame_counts(scene).true[0]
+
+def time_models(case: str, P: int, run_one, models, repeat: int) -> list[list]:
+    """run_one(model) -> (wall_s, events, messages, simulated_s); interleaved repeats per model."""
+    for model in models:
+        run_one(model)  # warm-up: kernels compiled, routes cached
+    walls: dict[str, list[float]] = {mo: [] for mo in models}
+    out: dict[str, tuple] = {}
+    for _ in range(repeat):
+        for model in models:
+            w, ev, msgs, sim = run_one(model)
+            walls[model].append(w)
+            out[model] = (ev, msgs, sim)
+    ref = min(walls["discrete-event"]) if "discrete-event" in walls else None
     rows = []
-    for alg in algorithms:
-        for name, P in cases:
-            m = load_machine(name)
-            ctx = WorkloadContext(scene.bboxes, size, size, workload_model("count", m),
-                                  source=scene.source, total=scene.triangles_total)
-            t = time.perf_counter()
-            d = decompose(alg, ctx, P)  # the default mesh
-            t_dec = time.perf_counter() - t
-            t = time.perf_counter()
-            counts = region_counts(scene, d.owner, d.indptr, d.indices, P)
-            t_cnt = time.perf_counter() - t
-            fp = FrameProgram(d.work, block_counts(scene.triangles_total, P), counts, seq)
-            t = time.perf_counter()
-            topology_for(m)
-            t_topo = time.perf_counter() - t
-            sims = [simulate_frame(fp, m) for _ in range(repeat)]
-            r = min(sims, key=lambda s: s.wall_seconds)
-            rows.append({"what": f"frame {dataset} view 0", "algorithm": alg, "machine": name, "P": P,
-                         "scene_s": t_scene, "decompose_s": t_dec, "region_counts_s": t_cnt,
-                         "topology_build_s": t_topo, "simulate_s": r.wall_seconds,
-                         "simulate_first_s": sims[0].wall_seconds, "events": r.events, "messages": r.messages,
-                         "events_per_s": r.events / r.wall_seconds, "simulated_total_s": r.total,
-                         "speedup": r.speedup})
+    for model in models:
+        ev, msgs, sim = out[model]
+        best, worst = min(walls[model]), max(walls[model])
+        rows.append([case, P, model, msgs, ev, round(best, 4), round(worst, 4), round(ev / best),
+                     round(ref / best, 1) if ref else None, sim])
+    if "max-plus" in out and "discrete-event" in out:
+        assert out["max-plus"][2] == out["discrete-event"][2], f"{case} P={P}: max-plus differs"
     return rows
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dataset", default="bluntfin")
-    ap.add_argument("--algorithms", nargs="+", default=["OHD", "ORB-1D"])
+    ap.add_argument("--algorithm", default="HJD")
+    ap.add_argument("--P", type=int, nargs="+", default=[16, 128, 1024])
+    ap.add_argument("--models", nargs="+", default=list(MODELS), choices=MODELS)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--size", type=int, default=512)
+    ap.add_argument("--out", default=str(OUT))
     ap.add_argument("--smoke", action="store_true", help="tiny sizes on a synthetic grid: only checks that the script runs")
     a = ap.parse_args()
+    from sortfirst.algorithms.scene.build import build_scene
+    from sortfirst.experiments.calibration import host_cpu
+    from sortfirst.machine_models.topology import topology_for
+    from sortfirst.simulator.frame import simulate
+    from sortfirst.simulator.netbench import netbench
     if a.smoke:
-        tiny = (("parsytec-cc", 4),)
-        rows = bench_netbench(1, tiny) + bench_frames("synthetic:dims=8x8x8,seed=0", a.algorithms[:1], 1, 48, tiny)
-    else:
-        rows = bench_netbench(a.repeat) + bench_frames(a.dataset, a.algorithms, a.repeat)
-    print(json.dumps({"machine": platform.processor() or platform.machine(), "python": platform.python_version(),
-                      "date": time.strftime("%Y-%m-%d"), "rows": rows}, indent=1, default=float))
+        a.dataset, a.P, a.size, a.repeat = "synthetic:dims=8x8x8,seed=0", [4], 48, 1
+    scene = build_scene(a.dataset, "0", a.size, a.size)
+    rows = []
+    for P in a.P:
+        m = machine_for(P)
+        topo = topology_for(m)
+        fp = frame_program(scene, a.algorithm, P, m, a.size)
+
+        def frame(model):
+            r = simulate(fp, m, model, topo)
+            return r.wall_seconds, r.events, r.messages, r.total
+
+        def alltoall(model):
+            r = netbench(m, P, "alltoall", 10_000, topo, model)
+            return r["wall_seconds"], r["events"], r["messages"], r["seconds"]
+        rows += time_models(f"frame {a.dataset} view 0 {a.algorithm} on {m.name}", P, frame, a.models, a.repeat)
+        print(rows[-1], file=sys.stderr, flush=True)
+        rows += time_models(f"netbench alltoall 10 kB on {m.name}", P, alltoall, a.models, a.repeat)
+        print(rows[-1], file=sys.stderr, flush=True)
+    doc = {
+        "title": "Simulator: wall time and events per second per network model",
+        "command": " ".join([".venv/bin/python", *sys.argv]),
+        "machine": f"{host_cpu()}, {os.cpu_count()} cores",
+        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "columns": ["case", "P", "network", "messages", "events", "wall best (s)", "wall worst (s)",
+                    "events / s", "speed-up vs discrete-event", "simulated (s)"],
+        "rows": rows,
+        "notes": [
+            "wall = the whole simulation of the frame (program build, network model, phase tables; "
+            "simulate()'s wall_seconds) or of the netbench pattern; best and worst of the interleaved repeats "
+            "after one warm-up run per model (numba kernels compiled and cached, routes cached).",
+            "events are each model's own unit: SimPy events scheduled (discrete-event, flow); evaluated node "
+            "actions + message hops + arrivals (max-plus); closed-form evaluations (analytic). Compare models "
+            "by wall time; events / s only within a model.",
+            "max-plus and discrete-event give the same simulated times (checked with == here and bit for bit "
+            "in tests/simulator/test_maxplus.py); flow and analytic are different models.",
+            "P = 1024 runs on parsytec-cc-128 scaled to 1024 nodes (k = 16 fat tree of 16-port boards, "
+            "8 nodes per board), written to a temporary machine file by this script.",
+            "The machine was shared with other engineers' jobs (2 cores), so wall times are noisy; "
+            "counted events and simulated times are deterministic.",
+        ],
+    }
+    if not a.smoke:
+        Path(a.out).write_text(json.dumps(doc, indent=1, default=float) + "\n")
+    print(json.dumps(doc, indent=1, default=float))
     np.seterr(all="ignore")
 
 

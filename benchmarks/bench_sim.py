@@ -88,6 +88,11 @@ def main() -> None:
     ap.add_argument("--models", nargs="+", default=list(MODELS), choices=MODELS)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--size", type=int, default=512)
+    ap.add_argument("--flow-max-P", type=int, default=128,
+                    help="largest P of the flow model (its all-to-all updates cost O(flows) each; "
+                         "benchmarks/flow_scaling.py measures them at P = 1024)")
+    ap.add_argument("--simpy-alltoall-max-P", type=int, default=128,
+                    help="largest P of the SimPy all-to-all runs (P = 1024: a million message processes)")
     ap.add_argument("--out", default=str(OUT))
     ap.add_argument("--smoke", action="store_true", help="tiny sizes on a synthetic grid: only checks that the script runs")
     a = ap.parse_args()
@@ -112,9 +117,11 @@ def main() -> None:
         def alltoall(model):
             r = netbench(m, P, "alltoall", 10_000, topo, model)
             return r["wall_seconds"], r["events"], r["messages"], r["seconds"]
-        rows += time_models(f"frame {a.dataset} view 0 {a.algorithm} on {m.name}", P, frame, a.models, a.repeat)
+        fmodels = [mo for mo in a.models if mo != "flow" or P <= a.flow_max_P]
+        rows += time_models(f"frame {a.dataset} view 0 {a.algorithm} on {m.name}", P, frame, fmodels, a.repeat)
         print(rows[-1], file=sys.stderr, flush=True)
-        rows += time_models(f"netbench alltoall 10 kB on {m.name}", P, alltoall, a.models, a.repeat)
+        amodels = [mo for mo in fmodels if mo not in ("discrete-event", "flow") or P <= a.simpy_alltoall_max_P]
+        rows += time_models(f"netbench alltoall 10 kB on {m.name}", P, alltoall, amodels, a.repeat)
         print(rows[-1], file=sys.stderr, flush=True)
     doc = {
         "title": "Simulator: wall time and events per second per network model",
@@ -133,6 +140,9 @@ def main() -> None:
             "by wall time; events / s only within a model.",
             "max-plus and discrete-event give the same simulated times (checked with == here and bit for bit "
             "in tests/simulator/test_maxplus.py); flow and analytic are different models.",
+            f"Not run: flow at P > {a.flow_max_P} (benchmarks/results/flow_scaling.json has its cost per "
+            f"update at P = 1024) and the SimPy all-to-all at P > {a.simpy_alltoall_max_P} (a million message "
+            "processes); the speed-up column is empty where discrete-event did not run.",
             "P = 1024 runs on parsytec-cc-128 scaled to 1024 nodes (k = 16 fat tree of 16-port boards, "
             "8 nodes per board), written to a temporary machine file by this script.",
             "The machine was shared with other engineers' jobs (2 cores), so wall times are noisy; "

@@ -11,7 +11,7 @@ Stated reductions, to keep `make test` fast (the full reproduction is `sortfirst
   simulation (LI and r do not depend on it);
 - mesh (Fig. 8): bluntfin view 0, P = 16, meshes {128, 256, 512};
 - times (Figs. 10, 11): bluntfin views 0 and 3, P in {2, 4, 8, 16}, mesh 512 (Fig. 11: view 0,
-  meshes {128, 256, 512}), discrete-event simulation on parsytec-cc;
+  meshes {128, 256, 512}), ordered-channel simulation (max-plus) on parsytec-cc;
 - speedups (Figs. 12-14): bluntfin views 0 and 3, P = 16, count and weighted models.
 The pinned sequential-time predictions of lox-post and delta-wing are regression snapshots, not
 paper checks: tests/experiments/test_snapshots.py.
@@ -158,19 +158,19 @@ def metrics_table():
 def mesh_table():
     _need("bluntfin")
     two_d = [a for a in NAMES if a in claims.TWO_D_ARRAYS]
-    return _sweep(["bluntfin"], [0], _runs(two_d, [16], [128, 256, 512], ["count"]), "discrete-event")
+    return _sweep(["bluntfin"], [0], _runs(two_d, [16], [128, 256, 512], ["count"]), "max-plus")
 
 
 @pytest.fixture(scope="module")
 def times_table():
     _need("bluntfin")
-    return _sweep(["bluntfin"], [0, 3], _runs(NAMES, [2, 4, 8, 16], [512], ["count"]), "discrete-event")
+    return _sweep(["bluntfin"], [0, 3], _runs(NAMES, [2, 4, 8, 16], [512], ["count"]), "max-plus")
 
 
 @pytest.fixture(scope="module")
 def speedup_table():
     _need("bluntfin")
-    return _sweep(["bluntfin"], [0, 3], _runs(NAMES, [16], [512], ["count", "weighted"]), "discrete-event")
+    return _sweep(["bluntfin"], [0, 3], _runs(NAMES, [16], [512], ["count", "weighted"]), "max-plus")
 
 
 TABLE_OF_FIGURE = {"Fig. 7": "metrics_table", "Fig. 9": "metrics_table", "Fig. 8": "mesh_table",

@@ -77,6 +77,17 @@ def measure(P: int, machine, max_seconds: float, nbytes: int = 10_000) -> tuple[
     return rows, info
 
 
+def _trend(rows: list) -> str:
+    """How the cost per active flow-hop changes from the fewest to the most active flows, per P."""
+    out = []
+    for P in sorted({r[0] for r in rows}):
+        rs = [r for r in rows if r[0] == P]
+        out.append(f"P = {P}: {rs[0][5]} -> {rs[-1][5]} ns per flow-hop while the mean active flows grow "
+                   f"{rs[-1][3] / rs[0][3]:.0f}x")
+    return ("; ".join(out) + ". A flat cost per flow-hop = an update linear in the active flows of its component; "
+            "an all-to-all is one component, so the run costs updates x flows.")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--P", type=int, nargs="+", default=[128, 1024])
@@ -105,6 +116,7 @@ def main() -> None:
            "notes": [f"P = {i['P']}: {i['messages']:,} messages, {i['updates']:,} updates timed"
                      + ("" if i["complete"] else f" (stopped after {i['update_seconds']} s of update time)")
                      + f", {i['update_seconds']} s in updates of {i['wall_seconds']} s wall" for i in infos]
+           + [_trend(rows)]
            + ["Machines as in bench_sim.py (P = 1024: parsytec-cc-128 scaled to a k = 16 fat tree).",
               "The machine was shared with other engineers' jobs (2 cores): times are noisy."]}
     if not a.smoke:

@@ -288,5 +288,5 @@ def timeline_of(settings: Settings, row: dict):
     ctx = g.context(run["workload"], machine)
     d = g.decomposition(run["algorithm"], run["P"], run["mesh"], ctx, machine.primitive_bytes)
     counts = g.region_counts(d)
-    network = settings.network if settings.network in ("discrete-event", "flow") else "discrete-event"
+    network = settings.network if settings.network in ("max-plus", "discrete-event", "flow") else "max-plus"
     return simulate(frame_program(g, d, counts), machine, network).timeline

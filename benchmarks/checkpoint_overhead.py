@@ -61,8 +61,8 @@ def timed_sweep(cfg, mode: str) -> tuple[float, int, float]:
         real_write(*a, **k)
         spent[0] += time.perf_counter() - t
 
-    def grouped(settings, tasks):  # compute the whole group first, then hand out its rows
-        yield from list(real_iter(settings, tasks))
+    def grouped(settings, tasks, *args, **kw):  # compute the whole group first, then hand out its rows
+        yield from list(real_iter(settings, tasks, *args, **kw))
     if mode == "group":
         runner.iter_chunk = grouped
     if mode == "none":

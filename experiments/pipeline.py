@@ -94,32 +94,89 @@ class Settings:
         return self.traces_dir is not None and all(run.get(k) in vals for k, vals in self.traces_where)
 
 
-class Group:
-    """Caches for one (dataset, view)."""
+CACHE_KINDS = ("scene", "context", "decomposition", "counts")
 
-    def __init__(self, settings: Settings, dataset: str, view: str):
-        from sortfirst.algorithms.scene.build import build_scene
+
+class CacheStats:
+    """Hits and misses of a Group's caches, per kind: one lookup per row and kind that the row
+    uses (a row's first use of the group's scene is the miss that built it)."""
+
+    def __init__(self, counts: dict | None = None):
+        self.counts = {f"{k}_{w}": 0 for k in CACHE_KINDS for w in ("hits", "misses")}
+        for k, v in (counts or {}).items():
+            self.counts[k] = self.counts.get(k, 0) + int(v)
+
+    def note(self, kind: str, hit: bool) -> None:
+        self.counts[f"{kind}_{'hits' if hit else 'misses'}"] += 1
+
+    def add(self, other: "CacheStats | dict") -> None:
+        for k, v in (other.counts if isinstance(other, CacheStats) else other).items():
+            self.counts[k] = self.counts.get(k, 0) + int(v)
+
+    def summary(self) -> dict:
+        """{kind: {hits, misses, hit_rate}} (hit_rate None for a kind never looked up)."""
+        out = {}
+        for k in CACHE_KINDS:
+            h, m = self.counts[f"{k}_hits"], self.counts[f"{k}_misses"]
+            out[k] = {"hits": h, "misses": m, "hit_rate": h / (h + m) if h + m else None}
+        return out
+
+
+def context_key(settings: Settings, workload: str, machine):
+    """The workload context cache key: the workload model (the weighted model's alphas come from
+    the machine's render costs unless the config gives them)."""
+    return workload_model(workload, machine, dict(settings.alphas) if settings.alphas else None)
+
+
+def decomposition_key(algorithm: str, P: int, mesh: int, model, item_bytes: int) -> tuple:
+    from sortfirst.algorithms.decompose.registry import get
+    return (algorithm, P, mesh if get(algorithm).uses_mesh else None, model, item_bytes)
+
+
+class Group:
+    """Caches for one (dataset, view). `dry`: no scene and no work, only the cache keys counted
+    (the hit rates a sweep would have; see cache_plan)."""
+
+    def __init__(self, settings: Settings, dataset: str, view: str, stats: CacheStats | None = None,
+                 dry: bool = False):
         self.s = settings
-        self.scene = build_scene(dataset, view, settings.width, settings.height, settings.data_dir)
+        self.stats = stats if stats is not None else CacheStats()
+        self.dry = dry
+        if dry:
+            self.scene = None
+        else:
+            from sortfirst.algorithms.scene.build import build_scene
+            self.scene = build_scene(dataset, view, settings.width, settings.height, settings.data_dir)
+        self._scene_used = False
         self._ctx: dict = {}
         self._dec: dict = {}
         self._counts: dict = {}
         self._seq = None
 
+    def use_scene(self) -> None:
+        """Count one row's use of the scene (built once, in __init__)."""
+        self.stats.note("scene", self._scene_used)
+        self._scene_used = True
+
     def context(self, workload: str, machine):
         from sortfirst.algorithms.workload.context import WorkloadContext
-        model = workload_model(workload, machine, dict(self.s.alphas) if self.s.alphas else None)
+        model = context_key(self.s, workload, machine)
+        self.stats.note("context", model in self._ctx)
         if model not in self._ctx:
             sc = self.scene
-            self._ctx[model] = WorkloadContext(sc.bboxes, sc.width, sc.height, model,
-                                               source=sc.source, total=sc.triangles_total)
+            self._ctx[model] = _DryContext(model) if self.dry else WorkloadContext(
+                sc.bboxes, sc.width, sc.height, model, source=sc.source, total=sc.triangles_total)
         return self._ctx[model]
 
     def decomposition(self, algorithm: str, P: int, mesh: int, ctx, item_bytes: int = 16):
         """`item_bytes`: the machine's migrating-primitive record (program.primitive_bytes)."""
-        from sortfirst.algorithms.decompose.registry import decompose, get
-        key = (algorithm, P, mesh if get(algorithm).uses_mesh else None, ctx.model, item_bytes)
+        from sortfirst.algorithms.decompose.registry import decompose
+        key = decomposition_key(algorithm, P, mesh, ctx.model, item_bytes)
+        self.stats.note("decomposition", key in self._dec)
         if key not in self._dec:
+            if self.dry:
+                self._dec[key] = key
+                return key
             self._dec[key] = decompose(algorithm, ctx, P, mesh, seed=self.s.seed,
                                        distribution=self.s.distribution, item_bytes=item_bytes)
             self._dec[key].extra["workload"] = ctx.model.kind
@@ -128,6 +185,10 @@ class Group:
     def region_counts(self, d) -> np.ndarray:
         """(P, 3) N_T, N_S, N_P per region at the configured fidelity (cached per decomposition)."""
         key = id(d)  # decompositions live in self._dec for the group's lifetime, so ids are stable
+        self.stats.note("counts", key in self._counts)
+        if self.dry:
+            self._counts[key] = None
+            return None
         if key not in self._counts:
             from sortfirst.algorithms.render.counts import region_work
             if self.s.render_counts == "full" or self.s.images_dir:
@@ -164,6 +225,11 @@ class Group:
             w = frame_counts(self.scene)
             self._seq = (w.true if self.s.render_counts != "bbox" else w.bbox)[0]
         return self._seq
+
+
+@dataclass(frozen=True)
+class _DryContext:
+    model: object
 
 
 def _safe(text: str) -> str:
@@ -221,11 +287,16 @@ def _write_row_trace(settings: Settings, run: dict, res, label: str) -> None:
 
 
 def evaluate(g: Group, run: dict) -> dict:
-    """One row of the results table."""
+    """One row of the results table ({} in a dry Group)."""
     machine = _load_machine(run)
+    g.use_scene()
     ctx = g.context(run["workload"], machine)
     t0 = time.perf_counter()
     d = g.decomposition(run["algorithm"], run["P"], run["mesh"], ctx, machine.primitive_bytes)
+    if g.dry:  # the cache lookups of the row, nothing computed
+        if g.s.network != "none":
+            g.region_counts(d)
+        return {}
     summ = d.summary()
     row = {k: run[k] for k in ("dataset", "view", "algorithm", "P", "mesh", "workload")}
     row["mesh_used"] = summ["mesh"] if summ["mesh"] is not None else 0  # 0: a 1D-array algorithm

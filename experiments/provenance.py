@@ -2,7 +2,8 @@
 
 It holds the resolved config (the file's mapping with the command-line overrides applied, and the
 fully expanded settings with every default filled in), the config file and overrides as given, the
-package version, the command line and the time. `load_results` (experiments/tables.py) returns it
+package version, the command line and the time; once the run has finished, also `run:` (rows
+computed, backend, and the hit and miss counts of the sweep's caches). `load_results` (experiments/tables.py) returns it
 with the table.
 """
 from __future__ import annotations
@@ -64,10 +65,15 @@ def document(cfg, argv: list[str] | None = None) -> dict[str, Any]:
     }
 
 
-def write(out: Path, cfg, argv: list[str] | None = None) -> Path:
-    """argv: the command line's arguments after `sortfirst` (default: cfg.command)."""
+def write(out: Path, cfg, argv: list[str] | None = None, run: dict | None = None) -> Path:
+    """argv: the command line's arguments after `sortfirst` (default: cfg.command). `run`: what the
+    finished run reports about itself (rows computed, backend, the cache hits and misses), written
+    as `run:` when the run ends."""
     from sortfirst.algorithms.files import atomic_write
-    text = yaml.safe_dump(document(cfg, argv), sort_keys=False, default_flow_style=None, width=100)
+    doc = document(cfg, argv)
+    if run is not None:
+        doc["run"] = _plain(run)
+    text = yaml.safe_dump(doc, sort_keys=False, default_flow_style=None, width=100)
     path = Path(out) / FILE
     atomic_write(path, lambda tmp: Path(tmp).write_text(text))
     return path

@@ -121,7 +121,19 @@ def _speedups(df) -> list[str]:
     return lines + [""]
 
 
-def write_outputs(cfg, df, out: Path, settings) -> dict:
+def _cache(cache: dict) -> list[str]:
+    lines = ["## Work shared across the sweep", "",
+             "Lookups of the per-(dataset, view) caches by the rows computed in this run (summed over "
+             "worker processes): a hit reuses work done for an earlier row.", "",
+             "| cache | hits | misses | hit rate |", "|---|---|---|---|"]
+    for kind, c in cache.items():
+        rate = f"{c['hit_rate']:.1%}" if c["hit_rate"] is not None else "-"
+        lines.append(f"| {kind} | {c['hits']} | {c['misses']} | {rate} |")
+    return lines + [""]
+
+
+def write_outputs(cfg, df, out: Path, settings, cache: dict | None = None) -> dict:
+    """`cache`: the run's cache counters (pipeline.CacheStats.summary()), reported when given."""
     produced: dict = {}
     figs = []
     for spec in cfg.outputs["plots"]:
@@ -137,7 +149,7 @@ def write_outputs(cfg, df, out: Path, settings) -> dict:
             lines += ["Synthetic data (" + ", ".join(sorted(set(df.loc[~df["real"].astype(bool), "dataset"])))
                       + ") is not expected to match the paper's numbers: the paper's columns below are "
                       "for its real datasets, shown for scale only.", ""]
-        lines += _table4(df) + _speedups(df)
+        lines += _table4(df) + _speedups(df) + (_cache(cache) if cache else [])
         for name, fname in figs:
             lines += [f"## {name}", "", f"![{name}]({fname})", ""]
         lines += ["## The paper's claims (Section 9) on this table", "",

@@ -151,28 +151,67 @@ def split_groups(groups: list[list[tuple]], workers: int) -> list[list[tuple]]:
     return chunks
 
 
-def iter_chunk(settings, tasks: list[tuple]):
-    """(key, inputs, row) of every task of one (dataset, view) chunk, as each finishes."""
+def iter_chunk(settings, tasks: list[tuple], stats=None, dry: bool = False):
+    """(key, inputs, row) of every task of one (dataset, view) chunk, as each finishes; the Group's
+    cache hits and misses are added to `stats` (a pipeline.CacheStats) when given."""
     from sortfirst.experiments.pipeline import Group, evaluate
     if settings.algorithms:
         from sortfirst.algorithms import catalog
         catalog.ensure(settings.algorithms)  # a worker process starts with Table 1 only
-    g = Group(settings, tasks[0][2]["dataset"], tasks[0][2]["view"])
+    g = Group(settings, tasks[0][2]["dataset"], tasks[0][2]["view"], stats=stats, dry=dry)
     for key, inputs, run in tasks:
         yield key, inputs, evaluate(g, run)
 
 
-def evaluate_chunk(settings, tasks: list[tuple], rows_dir: str | None) -> list[tuple[str, dict | None]]:
+def evaluate_chunk(settings, tasks: list[tuple], rows_dir: str | None,
+                   stats: dict | None = None) -> list[tuple[str, dict | None]]:
     """A worker's unit: each row is written to rows_dir as it finishes (returned when rows_dir is
-    None: a remote worker that does not share the folder)."""
+    None: a remote worker that does not share the folder). `stats`: a dict that receives the
+    chunk's cache counters (in a worker process, use evaluate_chunk_counted)."""
+    from sortfirst.experiments.pipeline import CacheStats
+    cs = CacheStats()
     out = []
-    for key, inputs, row in iter_chunk(settings, tasks):
+    for key, inputs, row in iter_chunk(settings, tasks, cs):
         if rows_dir is not None:
             write_row(Path(rows_dir), key, inputs, row)
             out.append((key, None))
         else:
             out.append((key, row))
+    if stats is not None:
+        stats.update(cs.counts)
     return out
+
+
+def evaluate_chunk_counted(settings, tasks: list[tuple], rows_dir: str | None) -> tuple[list, dict]:
+    """evaluate_chunk and the chunk's cache counters, for a worker process to send back."""
+    stats: dict = {}
+    return evaluate_chunk(settings, tasks, rows_dir, stats), stats
+
+
+def work_units(groups: list[list[tuple]], kind: str, workers: int) -> list[list[tuple]]:
+    """The chunks the backend evaluates, each in one Group (serial: whole groups)."""
+    return groups if kind == "serial" else split_groups(groups, workers)
+
+
+def cache_plan(cfg: Config, backend: str | None = None, workers: int | None = None) -> dict:
+    """The cache hits and misses a run of `cfg` would have, from the run's own grouping and the
+    Group's cache keys in dry mode (machines are loaded, nothing is computed). A remote Dask
+    cluster's chunking depends on its size: it is planned as `workers` local processes."""
+    from sortfirst.experiments import pipeline
+    kind = backend or cfg.backend["kind"]
+    nworkers = workers or cfg.backend["workers"]
+    runs = cfg.expand()
+    settings = pipeline.Settings.from_config(cfg)
+    if settings.algorithms:
+        from sortfirst.algorithms import catalog
+        catalog.ensure(settings.algorithms)
+    tasks = [(None, None, r) for r in runs]
+    stats = pipeline.CacheStats()
+    for chunk in work_units(_groups(tasks), kind, nworkers):
+        for _ in iter_chunk(settings, chunk, stats, dry=True):
+            pass
+    return {"runs": len(runs), "backend": kind, "workers": nworkers if kind != "serial" else 1,
+            "chunks": len(work_units(_groups(tasks), kind, nworkers)), "cache": stats.summary()}
 
 
 def _die_with_parent(parent: int) -> None:
@@ -253,19 +292,23 @@ def _run_locked(cfg, out, runs, inputs, keys, settings, resume, overwrite, kind,
     provenance.write(out, cfg)
     bar = Progress(len(todo), "runs", progress)
     t0 = time.perf_counter()
+    from sortfirst.experiments.pipeline import CacheStats
+    stats = CacheStats()  # summed over every chunk, whichever process computed it
 
-    def took(done: list[tuple[str, dict | None]]) -> None:
-        for key, row in done:
+    def took(done: tuple[list[tuple[str, dict | None]], dict]) -> None:
+        rows, counts = done
+        stats.add(counts)
+        for key, row in rows:
             if row is None:
                 table.load(key)
             else:
                 table.add(key, row)
-        bar.step(len(done), "")
+        bar.step(len(rows), "")
 
     groups = _groups(todo)
     if kind == "serial" or not groups:
         for g in groups:
-            for key, _, row in iter_chunk(settings, g):
+            for key, _, row in iter_chunk(settings, g, stats):
                 table.add(key, row)
                 bar.step(1, f"{g[0][2]['dataset']} view {g[0][2]['view']} {row['algorithm']} P={row['P']}")
     elif kind == "processes":
@@ -275,7 +318,7 @@ def _run_locked(cfg, out, runs, inputs, keys, settings, resume, overwrite, kind,
         # spawn, not fork: numba's OpenMP thread pool must not be forked
         with ProcessPoolExecutor(max_workers=nworkers, mp_context=multiprocessing.get_context("spawn"),
                                  initializer=_die_with_parent, initargs=(os.getpid(),)) as ex:
-            futures = [ex.submit(evaluate_chunk, settings, c, str(table.rows_dir)) for c in chunks]
+            futures = [ex.submit(evaluate_chunk_counted, settings, c, str(table.rows_dir)) for c in chunks]
             for fut in as_completed(futures):
                 took(fut.result())
     else:
@@ -285,19 +328,21 @@ def _run_locked(cfg, out, runs, inputs, keys, settings, resume, overwrite, kind,
             chunks = split_groups(groups, nworkers if not address else max(
                 nworkers, sum(client.nthreads().values())))
             rows_dir = None if address else str(table.rows_dir)  # a remote cluster may not share it
-            futures = [client.submit(evaluate_chunk, settings, c, rows_dir, pure=False) for c in chunks]
+            futures = [client.submit(evaluate_chunk_counted, settings, c, rows_dir, pure=False) for c in chunks]
             for fut in as_completed(futures):
                 took(fut.result())
     bar.close()
     df = table.flush()
     wall = time.perf_counter() - t0
     produced = {"table_csv": str(out / "table.csv"), "table_parquet": str(out / "table.parquet")}
+    cache = stats.summary()
+    provenance.write(out, cfg, run={"computed": len(todo), "backend": kind, "cache": cache})
     if cfg.outputs["plots"] or cfg.outputs["report"]:
         from sortfirst.experiments import report
-        produced.update(report.write_outputs(cfg, df, out, settings))
+        produced.update(report.write_outputs(cfg, df, out, settings, cache=cache))
     result = {"config": cfg.path, "out": str(out), "runs": len(runs), "computed": len(todo),
               "skipped": len(runs) - len(todo), "backend": kind, "outputs": produced,
-              "wall_seconds": wall}
+              "cache": cache, "wall_seconds": wall}
     if resume:
         result["changed_settings"] = changed
         result["rejected_rows"] = [name for name, _ in rejected]

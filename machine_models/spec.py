@@ -8,8 +8,11 @@ or the CLI's --bandwidth / --latency) go through the same validation as the file
 """
 from __future__ import annotations
 
+import copy
+import hashlib
 import math
-from dataclasses import dataclass, field
+import os
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Mapping
@@ -111,12 +114,44 @@ def known_machines() -> list[str]:
     return sorted(p.stem for p in MACHINE_DIR.glob("*.yaml"))
 
 
-def _read_yaml(path: Path) -> dict:
+# Parsed machine files, keyed by resolved path and the SHA-256 of the bytes (an edited file is
+# parsed again; YAML parsing costs ~25 ms a file, and a sweep loads a machine per row). Callers get
+# deep copies: _resolve pops `extends` and merges into what it reads.
+_PARSED: dict[tuple[str, str], dict] = {}
+# Validated machines, keyed by (reference, base, overrides); each entry holds the (path, SHA-256)
+# of every file it was built from and is used only while all of them are unchanged.
+_MACHINES: dict[tuple, tuple[tuple[tuple[str, str], ...], Machine]] = {}
+_STATS = {"machine_hits": 0, "machine_misses": 0}
+
+
+def _digest(path: str) -> str | None:
+    try:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    except OSError:
+        return None
+
+
+def _read_yaml(path: Path, files: list | None = None) -> dict:
     from sortfirst.algorithms import safe_yaml
-    data = safe_yaml.load_file(path, "machine file", "not valid YAML")
-    if not isinstance(data, dict):
-        raise InputError(f"machine file {str(path)!r}: expected a mapping at the top level")
+    key = str(Path(path).resolve())
+    digest = _digest(key)
+    if digest is not None and (key, digest) in _PARSED:
+        data = copy.deepcopy(_PARSED[(key, digest)])
+    else:
+        data = safe_yaml.load_file(path, "machine file", "not valid YAML")
+        if not isinstance(data, dict):
+            raise InputError(f"machine file {str(path)!r}: expected a mapping at the top level")
+        if digest is not None:
+            _PARSED[(key, digest)] = copy.deepcopy(data)
+    if files is not None:
+        files.append((key, digest))
     return data
+
+
+def clear_cache() -> None:
+    """Forget every parsed file and machine (the caches are per process)."""
+    _PARSED.clear()
+    _MACHINES.clear()
 
 
 def _merge(base: dict, child: Mapping) -> dict:
@@ -131,7 +166,8 @@ def _merge(base: dict, child: Mapping) -> dict:
     return out
 
 
-def _resolve(ref: str, seen: tuple = (), base: Path | None = None) -> tuple[dict, str]:
+def _resolve(ref: str, seen: tuple = (), base: Path | None = None,
+             files: list | None = None) -> tuple[dict, str]:
     """Raw merged mapping for a machine name (a file in this folder) or a path to a YAML file
     (relative paths against `base`: the config's folder, or for `extends:` the extending file's)."""
     path = Path(ref).expanduser()
@@ -147,14 +183,14 @@ def _resolve(ref: str, seen: tuple = (), base: Path | None = None) -> tuple[dict
     key = str(path.resolve())
     if key in seen:
         raise InputError(f"machine {ref!r}: 'extends' forms a cycle")
-    data = _read_yaml(path)
+    data = _read_yaml(path, files)
     parent = data.pop("extends", None)
     net = data.get("network")
     if isinstance(net, Mapping) and isinstance(net.get("graph_file"), str):
         g = Path(net["graph_file"]).expanduser()  # a graph file is relative to its machine file
         data["network"] = dict(net, graph_file=str(g if g.is_absolute() else path.resolve().parent / g))
     if parent is not None:
-        pb, _ = _resolve(str(parent), seen + (key,), path.resolve().parent)
+        pb, _ = _resolve(str(parent), seen + (key,), path.resolve().parent, files)
         if isinstance(data.get("network"), Mapping) and "topology" in data["network"]:
             pb = _for_topology(pb, data["network"]["topology"])
         data = _merge(pb, data)
@@ -421,11 +457,48 @@ def _check_topology(nodes: int, net: Network, err: _Errors) -> None:
                     f"routers_per_group x global_links_per_router + 1 = {a * h + 1} groups allow")
 
 
+def _canonical(x):
+    """A hashable, type-exact form of an override value (1, 1.0 and True stay distinct)."""
+    if isinstance(x, Mapping):
+        return ("map", tuple(sorted(((str(k), _canonical(v)) for k, v in x.items()), key=repr)))
+    if isinstance(x, (list, tuple)):
+        return ("seq", tuple(_canonical(v) for v in x))
+    return (type(x).__name__, repr(x))
+
+
+def _private(m: Machine) -> Machine:
+    """A copy whose mutable insides (raw, cpu, calibration) belong to the caller alone."""
+    return replace(m, cpu=MappingProxyType(copy.deepcopy(dict(m.cpu))),
+                   raw=MappingProxyType(copy.deepcopy(dict(m.raw))),
+                   calibration=MappingProxyType(copy.deepcopy(dict(m.calibration))))
+
+
+def cache_stats() -> dict[str, int]:
+    """Hits and misses of load_machine's cache in this process."""
+    return dict(_STATS)
+
+
 def load_machine(ref: str, overrides: Mapping | None = None, base: str | Path | None = None) -> Machine:
     """The machine `ref` (a name from this folder or a YAML path, relative to `base` when given)
-    with `overrides` applied, validated."""
-    data, source = _resolve(str(ref), base=Path(base) if base is not None else None)
-    return validate(_apply_overrides(data, overrides), source)
+    with `overrides` applied, validated. Cached per process while its files are unchanged; every
+    call returns its own copy."""
+    # the working folder too: a relative path (or graph_file override) resolves against it
+    key = (str(ref), str(Path(base).resolve()) if base is not None else None, os.getcwd(),
+           _canonical(overrides) if overrides else None)
+    hit = _MACHINES.get(key)
+    if hit is not None and all(_digest(p) == d for p, d in hit[0]):
+        _STATS["machine_hits"] += 1
+        return _private(hit[1])
+    _STATS["machine_misses"] += 1
+    files: list = []
+    data, source = _resolve(str(ref), base=Path(base) if base is not None else None, files=files)
+    m = validate(_apply_overrides(data, overrides), source)
+    graph = m.network.topology == "graph" and (m.raw.get("network") or {}).get("graph_file")
+    if graph:
+        files.append((str(Path(graph).resolve()), _digest(str(Path(graph).resolve()))))
+    if all(d is not None for _, d in files):
+        _MACHINES[key] = (tuple(files), _private(m))
+    return _private(m)
 
 
 def machine_from_config(cfg) -> Machine:

@@ -1,0 +1,97 @@
+"""The sweep's caches (scene, workload context, decomposition, region counts) across machine,
+bandwidth and latency variants: cached rows equal rows computed in a fresh Group, and the hit/miss
+counters equal the closed-form number of distinct cache keys."""
+from __future__ import annotations
+
+import itertools
+
+import yaml
+
+from sortfirst.experiments import pipeline
+from sortfirst.experiments.config import parse
+from sortfirst.experiments.runner import cache_plan, run_config
+from sortfirst.machine_models.spec import load_machine
+
+SPEC = "synthetic:dims=7x6x6,seed=3"
+W = H = 48
+ALGS = ("OHD", "ORB-I")
+PS = (2, 4)
+WORKLOADS = ("count", "weighted")
+BW = (2.0, 200.0)
+LAT = (5e-5, 2e-4)
+PB = (16, 32)
+TIMING = {"decomposition_seconds", "wall_seconds", "sim_wall_seconds"}
+
+
+def _render_costs() -> tuple[float, float]:
+    r = load_machine("parsytec-cc").costs["render_triangle"]
+    return (r, 2 * r)  # the second changes the weighted model's alphas (render_span / render_triangle)
+
+
+def _config(tmp_path, backend: str = "serial"):
+    data = {"name": "cache", "datasets": [SPEC], "views": [0], "screen": {"width": W, "height": H},
+            "algorithms": list(ALGS), "P": list(PS), "mesh": [16], "workload": list(WORKLOADS),
+            "machine": {"name": "auto", "overrides": {"bandwidth_MBps": list(BW), "latency_s": list(LAT),
+                                                      "render_triangle": list(_render_costs()),
+                                                      "primitive_bytes": list(PB)}},
+            "backend": {"kind": backend, "workers": 2}, "outputs": {"report": True}}
+    path = tmp_path / "cache.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return parse(path)
+
+
+def _closed_form() -> dict:
+    """Distinct keys of one (dataset, view): the count model is one context whatever the machine;
+    the weighted model one per render-cost set; a decomposition per (algorithm, P, model,
+    primitive record). Every other variant (bandwidth, latency) is a hit."""
+    variants = len(BW) * len(LAT) * len(_render_costs()) * len(PB)
+    rows = len(ALGS) * len(PS) * len(WORKLOADS) * variants
+    models = 1 + len(_render_costs())
+    decs = len(ALGS) * len(PS) * models * len(PB)
+    miss = {"scene": 1, "context": models, "decomposition": decs, "counts": decs}
+    return {k: {"hits": rows - m, "misses": m} for k, m in miss.items()}
+
+
+def _hm(summary: dict) -> dict:
+    return {k: {"hits": v["hits"], "misses": v["misses"]} for k, v in summary.items()}
+
+
+def test_counters_equal_the_closed_form_and_the_dry_plan(tmp_path):
+    cfg = _config(tmp_path)
+    res = run_config(cfg, tmp_path / "out", progress=False)
+    assert _hm(res["cache"]) == _closed_form()
+    assert _hm(cache_plan(cfg)["cache"]) == _closed_form()
+    prov = yaml.safe_load((tmp_path / "out" / "provenance.yaml").read_text())
+    assert _hm(prov["run"]["cache"]) == _closed_form()
+    report = (tmp_path / "out" / "report.md").read_text()
+    dec = _closed_form()["decomposition"]
+    assert f"| decomposition | {dec['hits']} | {dec['misses']} |" in report
+
+
+def test_worker_processes_counters_are_summed(tmp_path):
+    cfg = _config(tmp_path, "processes")
+    res = run_config(cfg, tmp_path / "out", progress=False)
+    plan = cache_plan(cfg)  # the plan follows the backend's chunks (a Group per chunk)
+    assert _hm(res["cache"]) == _hm(plan["cache"])
+    # chunks hold whole (algorithm, P, mesh, workload) units with all their machine variants:
+    # each chunk builds the scene once, and the decompositions are computed exactly as often as serially
+    assert res["cache"]["scene"]["misses"] == plan["chunks"] > 1
+    for k in ("decomposition", "counts"):
+        assert _hm(res["cache"])[k] == _closed_form()[k]
+
+
+def test_cached_rows_equal_rows_of_a_fresh_group():
+    settings = pipeline.Settings(width=W, height=H)
+    runs = [{"dataset": SPEC, "view": "0", "algorithm": a, "P": P, "mesh": 16, "workload": wl, "machine": "auto",
+             "overrides": {"bandwidth_MBps": bw, "latency_s": lat, "render_triangle": rt, "primitive_bytes": pb}}
+            for a, P, wl, bw, lat, rt, pb in itertools.product(ALGS, PS, WORKLOADS, BW, LAT, _render_costs(), PB)]
+    cached = [row for _, row in pipeline.evaluate_group(settings, runs)]
+    fresh = [pipeline.evaluate_group(settings, [r])[0][1] for r in runs]
+    for a, b in zip(cached, fresh):
+        assert {k: v for k, v in a.items() if k not in TIMING} == {k: v for k, v in b.items() if k not in TIMING}
+    # the variants are not frozen by the cache: every bandwidth x latency pair gives its own frame
+    rt = _render_costs()[0]
+    totals = {(r["bandwidth_MBps"], r["latency_s"]): r["total"] for r in cached
+              if (r["algorithm"], r["P"], r["workload"], r["primitive_bytes"], r["render_triangle"])
+              == ("OHD", 4, "count", 16, rt)}
+    assert len(set(totals.values())) == len(BW) * len(LAT)

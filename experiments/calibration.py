@@ -23,6 +23,7 @@ import time
 from dataclasses import asdict, dataclass
 from typing import Callable
 
+from sortfirst.algorithms import jit_cache  # noqa: F401 (numba's cache folder, set before any kernel)
 import numba as nb
 import numpy as np
 

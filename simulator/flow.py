@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from typing import Callable, Sequence
 
+from sortfirst.algorithms import jit_cache  # noqa: F401 (numba's cache folder, set before any kernel)
 import numba as nb
 import numpy as np
 

@@ -39,6 +39,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from sortfirst.algorithms import jit_cache  # noqa: F401 (numba's cache folder, set before any kernel)
 import numba as nb
 import numpy as np
 

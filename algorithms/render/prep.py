@@ -9,6 +9,7 @@ own range, which keeps nearly edge-on triangles (tiny projected area, huge gradi
 """
 from __future__ import annotations
 
+from sortfirst.algorithms import jit_cache  # noqa: F401 (numba's cache folder, set before any kernel)
 import numba as nb
 import numpy as np
 

@@ -10,6 +10,7 @@ $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -e '.[test,dask,mpi]'
+	$(BIN)/python -m sortfirst.experiments.warm  # numba kernels into the user cache (once, ~40 s)
 	touch $(STAMP)
 
 install: $(STAMP)

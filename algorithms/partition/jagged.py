@@ -19,8 +19,12 @@ import numpy as np
 
 PROBES, STEPS, EVALS, ITERS = 0, 1, 2, 3
 
+# fval, gval and rcost are plain calls, not numba IR inlining (inline="always"): inlining them
+# into every caller made numba's type inference of the OJD kernels take ~30 s on a cold cache;
+# LLVM still inlines them, and the arithmetic (no fastmath) is the same, bit for bit.
 
-@nb.njit(cache=True, inline="always")
+
+@nb.njit(cache=True)
 def fval(A, c, o, a, b, j):
     v = 0.0
     if o == 0:
@@ -40,7 +44,7 @@ def fval(A, c, o, a, b, j):
     return v
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True)
 def gval(A, c, o, a, b, i):
     v = 0.0
     if o == 0:
@@ -60,7 +64,7 @@ def gval(A, c, o, a, b, i):
     return v
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True)
 def rcost(A, c, o, a, b, i, j, st):
     """Cost of the interval i..j along the chain with the other dimension fixed to a..b."""
     if j < i or b < a:

@@ -29,8 +29,24 @@ def insert_ascending(indices, start: int, end: int, p: int) -> None:
 
 
 @nb.njit(cache=True)
-def _distinct_owners(cell_boxes, cell_owner, P, indptr, indices, fill):
-    """One pass of the two-pass CSR build: count (fill=False) or write (fill=True) owners per box."""
+def _run_ends(cell_owner):
+    """nxt[r, c]: the first column after c in row r with another owner (or n): a box row visits
+    one cell per run of equal owners, not every cell (regions are wide, boxes cover few runs)."""
+    n_r, n_c = cell_owner.shape
+    nxt = np.empty((n_r, n_c), dtype=np.int64)
+    for r in range(n_r):
+        end = n_c
+        for c in range(n_c - 1, -1, -1):
+            nxt[r, c] = end
+            if c > 0 and cell_owner[r, c - 1] != cell_owner[r, c]:
+                end = c
+    return nxt
+
+
+@nb.njit(cache=True)
+def _distinct_owners(cell_boxes, cell_owner, nxt, P, indptr, indices, fill):
+    """One pass of the two-pass CSR build: count (fill=False) or write (fill=True) owners per box.
+    Owners are met in the same order as a cell-by-cell scan (skipped cells repeat an owner)."""
     n_boxes = cell_boxes.shape[0]
     stamp = np.full(P, -1, dtype=np.int64)  # stamp[p] == b: p already listed for box b
     for b in range(n_boxes):
@@ -38,13 +54,15 @@ def _distinct_owners(cell_boxes, cell_owner, P, indptr, indices, fill):
         start = indptr[b]
         k = 0
         for r in range(r0, r1 + 1):
-            for c in range(c0, c1 + 1):
+            c = c0
+            while c <= c1:
                 p = cell_owner[r, c]
                 if stamp[p] != b:
                     stamp[p] = b
                     if fill:
                         insert_ascending(indices, start, start + k, p)
                     k += 1
+                c = nxt[r, c]
         if not fill:
             indptr[b + 1] = indptr[b] + k
 
@@ -62,9 +80,10 @@ def classify_cells(cell_boxes: np.ndarray, cell_owner: np.ndarray, P: int
     B = cb.shape[0]
     indptr = np.zeros(B + 1, dtype=np.int64)
     indices = np.empty(0, dtype=np.int64)
-    _distinct_owners(cb, owner, P, indptr, indices, False)
+    nxt = _run_ends(owner)
+    _distinct_owners(cb, owner, nxt, P, indptr, indices, False)
     indices = np.empty(int(indptr[-1]), dtype=np.int64)
-    _distinct_owners(cb, owner, P, indptr, indices, True)
+    _distinct_owners(cb, owner, nxt, P, indptr, indices, True)
     cells = (cb[:, 2] - cb[:, 0] + 1) * (cb[:, 3] - cb[:, 1] + 1)
     return indptr, indices.astype(np.int32), cells
 

@@ -29,3 +29,18 @@ def test_single_cell_boxes_and_empty_input():
     assert cells.tolist() == [1, 4]
     ip, ix, cells = classify_cells(np.zeros((0, 4), np.int64), cell_owner, 4)
     assert ip.tolist() == [0] and ix.size == 0
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10_000), n=st.sampled_from([2, 7, 16, 33]), P=st.integers(1, 12))
+def test_region_shaped_owner_maps_match_brute_force(seed, n, P):
+    # owners in runs along each row (jagged regions): the scan skips whole runs of one owner
+    rng = np.random.default_rng(seed)
+    W = H = 64
+    mesh = CoarseMesh(W, H, n)
+    band = np.sort(rng.integers(0, n + 1, size=(n, max(P - 1, 0))), axis=1)
+    cell_owner = (np.arange(n)[None, :, None] >= band[:, None, :]).sum(axis=2)  # (n, n) in 0..P-1
+    cell_owner = np.where(rng.random((n, 1)) < 0.3, cell_owner[:, ::-1], cell_owner)
+    boxes = random_boxes(rng, 80, W, H, size=40, clustered=False)
+    indptr, indices, _ = classify_mesh(boxes, mesh, cell_owner, P)
+    assert csr_lists(indptr, indices) == brute_classify(boxes, mesh.expand_cells(cell_owner))

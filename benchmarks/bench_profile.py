@@ -1,0 +1,94 @@
+"""cProfile of one sweep group of the reproduction (benchmarks/profile_group.yaml), before and
+after the sweep/first-call work, back to back on warm caches; the rows are compared bit for bit.
+
+    .venv/bin/python benchmarks/bench_profile.py --before DIR
+
+DIR: the package at the "before" commit (`mkdir -p DIR/sortfirst && git archive 4cb4449 | tar -x -C
+DIR/sortfirst`), imported through PYTHONPATH by the same interpreter."""
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import os
+import pstats
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import pandas as pd
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = ROOT / "benchmarks" / "profile_group.yaml"
+# the call chain every row goes through (cumulative ~ the whole run): not informative
+CHAIN = ("builtins.exec", "<module>", "cli.py", "commands/run.py", "run_config", "_run_locked", "iter_chunk",
+         "pipeline.py:" + "evaluate")
+WALL = ("wall_seconds", "decomposition_seconds", "sim_wall_seconds")
+
+
+def _profile(label: str, before: str | None, tmp: Path) -> tuple[float, list, Path]:
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    # the real datasets: the before copy lives outside the checkout, so name them explicitly
+    env.setdefault("SORTFIRST_DATA", str(ROOT.parent / "shared" / "datasets" / "vtk-data"))
+    if before:
+        env["PYTHONPATH"] = before
+    prof, out = tmp / f"{label}.prof", tmp / f"out_{label}"
+    code = ("import cProfile, sys; from sortfirst.experiments.cli import main; "
+            f"cProfile.run('main(sys.argv[1:])', {str(prof)!r})")
+    cmd = [sys.executable, "-c", code, "run", str(CONFIG), "--out", str(out), "--overwrite", "--quiet"]
+    subprocess.run(cmd, env=env, check=True, capture_output=True, cwd=tempfile.gettempdir())  # warm caches
+    t = time.perf_counter()
+    subprocess.run(cmd, env=env, check=True, capture_output=True, cwd=tempfile.gettempdir())
+    wall = time.perf_counter() - t
+    st = pstats.Stats(str(prof))
+    entries = []
+    for (file, line, fn), (cc, nc, tt, ct, _) in st.stats.items():
+        name = f"{file.split('/site-packages/')[-1].replace(str(ROOT) + '/', '').replace(str(before or '') + '/sortfirst/', '')}:{line}({fn})"
+        entries.append((ct, tt, nc, name))
+    entries.sort(reverse=True)
+    top = [e for e in entries if not any(c in e[3] for c in CHAIN) and not e[3].startswith("~")][:10]
+    return wall, top, out
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--before", required=True)
+    a = ap.parse_args()
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from bench_skips import machine
+    rows, walls, tables = [], {}, {}
+    with tempfile.TemporaryDirectory() as d:
+        for label, before in (("before", a.before), ("after", None)):
+            wall, top, out = _profile(label, before, Path(d))
+            walls[label] = wall
+            tables[label] = pd.read_csv(out / "table.csv")
+            rows.append([label, 0, "wall time of the profiled run (s)", None, round(wall, 2), None])
+            rows += [[label, i + 1, name, nc, round(ct, 2), round(tt, 2)] for i, (ct, tt, nc, name) in enumerate(top)]
+    b, f = tables["before"], tables["after"]
+    cols = [c for c in b.columns if c not in WALL]
+    same = list(b.columns) == list(f.columns) and b[cols].equals(f[cols])
+    notes = [f"Command profiled: sortfirst run benchmarks/profile_group.yaml --out DIR --overwrite --quiet "
+             f"({len(b)} rows; serial), under cProfile, each after one unprofiled-equal warm run (warm numba, "
+             f"scene and triangle caches).",
+             f"Wall time before {walls['before']:.1f} s, after {walls['after']:.1f} s (under cProfile).",
+             "Top 10 by cumulative time, without the per-row call chain (cli, run_config, iter_chunk, "
+             "evaluate) that contains everything.",
+             f"Every column except the wall-time columns is identical before and after (==): {same}.",
+             "SimPy (simulator/engine.py, frame.py's network) dominates what remains; it is being replaced "
+             "separately, so its share will change.",
+             "The machine was shared with other engineers' jobs (2 cores): wall times are noisy. On the idle "
+             "machine the same profile before took 48.1 s (warm), 6.6 s of it loading machine YAMLs."]
+    doc = {"title": "Profile of one sweep group (bluntfin view 0, 168 rows), before and after",
+           "command": f".venv/bin/python benchmarks/bench_profile.py --before {a.before}",
+           "machine": machine(), "date": datetime.date.today().isoformat(),
+           "columns": ["code", "rank", "function", "calls", "cumulative (s)", "own (s)"],
+           "rows": rows, "notes": notes}
+    (ROOT / "benchmarks" / "results" / "profile.json").write_text(json.dumps(doc, indent=1) + "\n")
+    print(json.dumps(doc, indent=1))
+    return 0 if same else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

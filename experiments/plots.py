@@ -47,8 +47,13 @@ def paths_for(out: Path, stem: str) -> list[str]:
 
 def save(fig, out: Path, stem: str) -> list[str]:
     """Write `fig` as OUT/STEM.png (300 dpi), .pdf and .svg, atomically; returns the paths."""
+    from matplotlib.layout_engine import PlaceHolderLayoutEngine
     from sortfirst.algorithms.files import atomic_write
     paths = paths_for(out, stem)
+    if isinstance(fig.get_layout_engine(), PlaceHolderLayoutEngine):
+        # left by fig.tight_layout(): the layout is done, but a figure with any engine is drawn an
+        # extra time (rendering disabled) before every savefig; without it each format draws once
+        fig.set_layout_engine(None)
     for ext, p in zip(FORMATS, paths):
         atomic_write(Path(p), lambda tmp, ext=ext: fig.savefig(tmp, format=ext, dpi=DPI))
     return paths

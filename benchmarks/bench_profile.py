@@ -1,10 +1,10 @@
 """cProfile of one sweep group of the reproduction (benchmarks/profile_group.yaml), before and
 after the sweep/first-call work, back to back on warm caches; the rows are compared bit for bit.
 
-    .venv/bin/python benchmarks/bench_profile.py --before DIR
+    .venv/bin/python benchmarks/bench_profile.py [--before DIR]
 
-DIR: the package at the "before" commit (`mkdir -p DIR/sortfirst && git archive 4cb4449 | tar -x -C
-DIR/sortfirst`), imported through PYTHONPATH by the same interpreter."""
+"before": the package at the commit before this work (benchmarks/drivers/before.py; DIR: an existing
+copy), imported through PYTHONPATH by the same interpreter."""
 from __future__ import annotations
 
 import argparse
@@ -21,6 +21,7 @@ from pathlib import Path
 import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
+DRIVERS = ROOT / "benchmarks" / "drivers"
 CONFIG = ROOT / "benchmarks" / "profile_group.yaml"
 # the call chain every row goes through (cumulative ~ the whole run): not informative
 CHAIN = ("builtins.exec", "<module>", "cli.py", "commands/run.py", "run_config", "_run_locked", "iter_chunk",
@@ -28,7 +29,7 @@ CHAIN = ("builtins.exec", "<module>", "cli.py", "commands/run.py", "run_config",
 WALL = ("wall_seconds", "decomposition_seconds", "sim_wall_seconds")
 
 
-def _profile(label: str, before: str | None, tmp: Path) -> tuple[float, list, Path]:
+def _profile(label: str, before: str | None, tmp: Path, config: Path = CONFIG) -> tuple[float, list, Path]:
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     # the real datasets: the before copy lives outside the checkout, so name them explicitly
     env.setdefault("SORTFIRST_DATA", str(ROOT.parent / "shared" / "datasets" / "vtk-data"))
@@ -37,7 +38,7 @@ def _profile(label: str, before: str | None, tmp: Path) -> tuple[float, list, Pa
     prof, out = tmp / f"{label}.prof", tmp / f"out_{label}"
     code = ("import cProfile, sys; from sortfirst.experiments.cli import main; "
             f"cProfile.run('main(sys.argv[1:])', {str(prof)!r})")
-    cmd = [sys.executable, "-c", code, "run", str(CONFIG), "--out", str(out), "--overwrite", "--quiet"]
+    cmd = [sys.executable, "-c", code, "run", str(config), "--out", str(out), "--overwrite", "--quiet"]
     subprocess.run(cmd, env=env, check=True, capture_output=True, cwd=tempfile.gettempdir())  # warm caches
     t = time.perf_counter()
     subprocess.run(cmd, env=env, check=True, capture_output=True, cwd=tempfile.gettempdir())
@@ -54,13 +55,26 @@ def _profile(label: str, before: str | None, tmp: Path) -> tuple[float, list, Pa
 
 def main() -> int:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--before", required=True)
+    ap.add_argument("--before", default=None, help="the before package's folder (default: git archive of it)")
+    ap.add_argument("--smoke", action="store_true", help="a tiny config, after only: only checks that the script runs")
     a = ap.parse_args()
     sys.path.insert(0, str(ROOT / "benchmarks"))
+    sys.path.insert(0, str(ROOT / "benchmarks" / "drivers"))
     from bench_skips import machine
+    from before import BEFORE, before_copy
+    if a.smoke:
+        with tempfile.TemporaryDirectory() as d:
+            cfg = Path(d) / "tiny.yaml"
+            cfg.write_text("name: tiny\ndatasets: ['synthetic:dims=6x6x6,seed=0']\nviews: [0]\n"
+                           "screen: {width: 48, height: 48}\nalgorithms: [OHD]\nP: [2]\nmesh: [16]\n"
+                           "outputs: {report: false}\n")
+            _, top, _ = _profile("after", None, Path(d), cfg)
+            assert top
+        return 0
+    before_dir = before_copy(a.before)
     rows, walls, tables = [], {}, {}
     with tempfile.TemporaryDirectory() as d:
-        for label, before in (("before", a.before), ("after", None)):
+        for label, before in (("before", before_dir), ("after", None)):
             wall, top, out = _profile(label, before, Path(d))
             walls[label] = wall
             tables[label] = pd.read_csv(out / "table.csv")
@@ -70,8 +84,8 @@ def main() -> int:
     cols = [c for c in b.columns if c not in WALL]
     same = list(b.columns) == list(f.columns) and b[cols].equals(f[cols])
     notes = [f"Command profiled: sortfirst run benchmarks/profile_group.yaml --out DIR --overwrite --quiet "
-             f"({len(b)} rows; serial), under cProfile, each after one unprofiled-equal warm run (warm numba, "
-             f"scene and triangle caches).",
+             f"({len(b)} rows; serial), under cProfile, each after one identical run that warms the numba, "
+             f"scene and triangle caches; before = commit {BEFORE}, after = this branch.",
              f"Wall time before {walls['before']:.1f} s, after {walls['after']:.1f} s (under cProfile).",
              "Top 10 by cumulative time, without the per-row call chain (cli, run_config, iter_chunk, "
              "evaluate) that contains everything.",
@@ -81,7 +95,7 @@ def main() -> int:
              "The machine was shared with other engineers' jobs (2 cores): wall times are noisy. On the idle "
              "machine the same profile before took 48.1 s (warm), 6.6 s of it loading machine YAMLs."]
     doc = {"title": "Profile of one sweep group (bluntfin view 0, 168 rows), before and after",
-           "command": f".venv/bin/python benchmarks/bench_profile.py --before {a.before}",
+           "command": ".venv/bin/python benchmarks/bench_profile.py",
            "machine": machine(), "date": datetime.date.today().isoformat(),
            "columns": ["code", "rank", "function", "calls", "cumulative (s)", "own (s)"],
            "rows": rows, "notes": notes}

@@ -47,10 +47,18 @@ def _machine_loads() -> tuple[float, float, int]:
 
 
 def main() -> int:
+    import argparse
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--smoke", action="store_true", help="dry plans only: only checks that the script runs")
+    a = ap.parse_args()
     sys.path.insert(0, str(ROOT / "benchmarks"))
     from bench_skips import machine
     from sortfirst.experiments.config import parse
     from sortfirst.experiments.runner import cache_plan, run_config
+    if a.smoke:
+        assert cache_plan(parse(CONFIGS / "quickstart.yaml"))["cache"]["scene"]["misses"] >= 1
+        _machine_loads()
+        return 0
     rows, notes = [], []
     cfg = parse(CONFIGS / "bandwidth_whatif.yaml")
     with tempfile.TemporaryDirectory() as d:

@@ -25,11 +25,14 @@ DRIVERS = ROOT / "benchmarks" / "drivers"
 CONFIG = ROOT / "benchmarks" / "profile_group.yaml"
 # the call chain every row goes through (cumulative ~ the whole run): not informative
 CHAIN = ("builtins.exec", "<module>", "cli.py", "commands/run.py", "run_config", "_run_locked", "iter_chunk",
-         "pipeline.py:" + "evaluate")
+         "(evaluate)")
+# the parts this work changed, reported whatever their rank
+PARTS = ("(load_machine)", "(decomposition)", "(region_counts)", "(classify_cells)", "(simulate)")
 WALL = ("wall_seconds", "decomposition_seconds", "sim_wall_seconds")
 
 
-def _profile(label: str, before: str | None, tmp: Path, config: Path = CONFIG) -> tuple[float, list, Path]:
+def _profile(label: str, before: str | None, tmp: Path, config: Path = CONFIG,
+             warm: bool = True) -> tuple[float, list, Path, dict]:
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     # the real datasets: the before copy lives outside the checkout, so name them explicitly
     env.setdefault("SORTFIRST_DATA", str(ROOT.parent / "shared" / "datasets" / "vtk-data"))
@@ -37,9 +40,11 @@ def _profile(label: str, before: str | None, tmp: Path, config: Path = CONFIG) -
         env["PYTHONPATH"] = before
     prof, out = tmp / f"{label}.prof", tmp / f"out_{label}"
     code = ("import cProfile, sys; from sortfirst.experiments.cli import main; "
-            f"cProfile.run('main(sys.argv[1:])', {str(prof)!r})")
+            f"p = cProfile.Profile(); rc = p.runcall(main, sys.argv[1:]); p.dump_stats({str(prof)!r}); "
+            "sys.exit(rc)")  # a failed run must not pass for a fast one
     cmd = [sys.executable, "-c", code, "run", str(config), "--out", str(out), "--overwrite", "--quiet"]
-    subprocess.run(cmd, env=env, check=True, capture_output=True, cwd=tempfile.gettempdir())  # warm caches
+    if warm:
+        subprocess.run(cmd, env=env, check=True, capture_output=True, cwd=tempfile.gettempdir())  # warm caches
     t = time.perf_counter()
     subprocess.run(cmd, env=env, check=True, capture_output=True, cwd=tempfile.gettempdir())
     wall = time.perf_counter() - t
@@ -50,12 +55,19 @@ def _profile(label: str, before: str | None, tmp: Path, config: Path = CONFIG) -
         entries.append((ct, tt, nc, name))
     entries.sort(reverse=True)
     top = [e for e in entries if not any(c in e[3] for c in CHAIN) and not e[3].startswith("~")][:10]
-    return wall, top, out
+    parts = {}
+    for ct, _, _, name in entries:
+        for p in PARTS:
+            if name.endswith(p) and ("experiments/" in name or "machine_models/" in name or "classify/" in name):
+                parts[p.strip("()")] = parts.get(p.strip("()"), 0.0) + ct
+    return wall, top, out, parts
 
 
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--before", default=None, help="the before package's folder (default: git archive of it)")
+    ap.add_argument("--repeat", type=int, default=2, help="profiled runs of each code, alternating")
+    ap.add_argument("--no-warmup", action="store_true", help="skip the warm-up run (caches known to be warm)")
     ap.add_argument("--smoke", action="store_true", help="a tiny config, after only: only checks that the script runs")
     a = ap.parse_args()
     sys.path.insert(0, str(ROOT / "benchmarks"))
@@ -68,25 +80,37 @@ def main() -> int:
             cfg.write_text("name: tiny\ndatasets: ['synthetic:dims=6x6x6,seed=0']\nviews: [0]\n"
                            "screen: {width: 48, height: 48}\nalgorithms: [OHD]\nP: [2]\nmesh: [16]\n"
                            "outputs: {report: false}\n")
-            _, top, _ = _profile("after", None, Path(d), cfg)
+            _, top, _, _ = _profile("after", None, Path(d), cfg)
             assert top
         return 0
     before_dir = before_copy(a.before)
-    rows, walls, tables = [], {}, {}
+    rows, walls, tables, parts = [], {}, {}, {}
+    codes = (("before", before_dir), ("after", None))
     with tempfile.TemporaryDirectory() as d:
-        for label, before in (("before", before_dir), ("after", None)):
-            wall, top, out = _profile(label, before, Path(d))
-            walls[label] = wall
+        runs: dict = {"before": [], "after": []}
+        for r in range(a.repeat):  # alternately, the first run of each after one unmeasured warm-up run
+            for label, before in codes:
+                runs[label].append(_profile(label, before, Path(d), warm=r == 0 and not a.no_warmup))
+        for label, _ in codes:
+            wall, top, out, part = min(runs[label], key=lambda x: x[0])
+            walls[label] = (wall, max(x[0] for x in runs[label]))
+            parts[label] = part
             tables[label] = pd.read_csv(out / "table.csv")
             rows.append([label, 0, "wall time of the profiled run (s)", None, round(wall, 2), None])
             rows += [[label, i + 1, name, nc, round(ct, 2), round(tt, 2)] for i, (ct, tt, nc, name) in enumerate(top)]
+        for label, _ in codes:
+            rows += [[label, "part", k, None, round(v, 2), None] for k, v in sorted(parts[label].items())]
     b, f = tables["before"], tables["after"]
     cols = [c for c in b.columns if c not in WALL]
     same = list(b.columns) == list(f.columns) and b[cols].equals(f[cols])
     notes = [f"Command profiled: sortfirst run benchmarks/profile_group.yaml --out DIR --overwrite --quiet "
              f"({len(b)} rows; serial), under cProfile, each after one identical run that warms the numba, "
              f"scene and triangle caches; before = commit {BEFORE}, after = this branch.",
-             f"Wall time before {walls['before']:.1f} s, after {walls['after']:.1f} s (under cProfile).",
+             f"Wall time under cProfile, the fastest of {a.repeat} run(s) each (alternating): before "
+             f"{walls['before'][0]:.1f} s (slowest {walls['before'][1]:.1f} s), after {walls['after'][0]:.1f} s "
+             f"(slowest {walls['after'][1]:.1f} s).",
+             "Rows 'part': the cumulative seconds of the functions this work changed (machine loading, the "
+             "Group's decomposition and region counts, mesh classification) and of the frame simulation.",
              "Top 10 by cumulative time, without the per-row call chain (cli, run_config, iter_chunk, "
              "evaluate) that contains everything.",
              f"Every column except the wall-time columns is identical before and after (==): {same}.",
@@ -95,10 +119,13 @@ def main() -> int:
              "The machine was shared with other engineers' jobs (2 cores): wall times are noisy. On the idle "
              "machine the same profile before took 48.1 s (warm), 6.6 s of it loading machine YAMLs."]
     doc = {"title": "Profile of one sweep group (bluntfin view 0, 168 rows), before and after",
-           "command": ".venv/bin/python benchmarks/bench_profile.py",
+           "command": " ".join([".venv/bin/python benchmarks/bench_profile.py", *sys.argv[1:]]),
            "machine": machine(), "date": datetime.date.today().isoformat(),
            "columns": ["code", "rank", "function", "calls", "cumulative (s)", "own (s)"],
            "rows": rows, "notes": notes}
+    if not same:
+        print("the tables differ: profile.json not written", file=sys.stderr)
+        return 1
     (ROOT / "benchmarks" / "results" / "profile.json").write_text(json.dumps(doc, indent=1) + "\n")
     print(json.dumps(doc, indent=1))
     return 0 if same else 1

@@ -48,10 +48,18 @@ def _profile(label: str, before: str | None, tmp: Path, config: Path = CONFIG,
     t = time.perf_counter()
     subprocess.run(cmd, env=env, check=True, capture_output=True, cwd=tempfile.gettempdir())
     wall = time.perf_counter() - t
+    top, parts = _read(prof, before)
+    return wall, top, out, parts
+
+
+def _read(prof: Path, before: str | None) -> tuple[list, dict]:
     st = pstats.Stats(str(prof))
     entries = []
     for (file, line, fn), (cc, nc, tt, ct, _) in st.stats.items():
-        name = f"{file.split('/site-packages/')[-1].replace(str(ROOT) + '/', '').replace(str(before or '') + '/sortfirst/', '')}:{line}({fn})"
+        file = file.split("/site-packages/")[-1]
+        for prefix in (str(ROOT) + "/", f"{before}/sortfirst/", f"{before}/"):
+            file = file.removeprefix(prefix) if before or prefix.startswith(str(ROOT)) else file
+        name = f"{file}:{line}({fn})"
         entries.append((ct, tt, nc, name))
     entries.sort(reverse=True)
     top = [e for e in entries if not any(c in e[3] for c in CHAIN) and not e[3].startswith("~")][:10]
@@ -60,7 +68,7 @@ def _profile(label: str, before: str | None, tmp: Path, config: Path = CONFIG,
         for p in PARTS:
             if name.endswith(p) and ("experiments/" in name or "machine_models/" in name or "classify/" in name):
                 parts[p.strip("()")] = parts.get(p.strip("()"), 0.0) + ct
-    return wall, top, out, parts
+    return top, parts
 
 
 def main() -> int:
@@ -68,6 +76,11 @@ def main() -> int:
     ap.add_argument("--before", default=None, help="the before package's folder (default: git archive of it)")
     ap.add_argument("--repeat", type=int, default=2, help="profiled runs of each code, alternating")
     ap.add_argument("--no-warmup", action="store_true", help="skip the warm-up run (caches known to be warm)")
+    ap.add_argument("--before-prof", default=None, metavar="FILE",
+                    help="a profile of the before code taken earlier (with --before-table and --before-wall): "
+                         "only the after code is run")
+    ap.add_argument("--before-table", default=None, metavar="CSV")
+    ap.add_argument("--before-wall", type=float, default=None)
     ap.add_argument("--smoke", action="store_true", help="a tiny config, after only: only checks that the script runs")
     a = ap.parse_args()
     sys.path.insert(0, str(ROOT / "benchmarks"))
@@ -83,9 +96,9 @@ def main() -> int:
             _, top, _, _ = _profile("after", None, Path(d), cfg)
             assert top
         return 0
-    before_dir = before_copy(a.before)
+    before_dir = before_copy(a.before) if not a.before_prof else None
     rows, walls, tables, parts = [], {}, {}, {}
-    codes = (("before", before_dir), ("after", None))
+    codes = (("before", before_dir), ("after", None)) if not a.before_prof else (("after", None),)
     with tempfile.TemporaryDirectory() as d:
         runs: dict = {"before": [], "after": []}
         for r in range(a.repeat):  # alternately, the first run of each after one unmeasured warm-up run
@@ -98,7 +111,14 @@ def main() -> int:
             tables[label] = pd.read_csv(out / "table.csv")
             rows.append([label, 0, "wall time of the profiled run (s)", None, round(wall, 2), None])
             rows += [[label, i + 1, name, nc, round(ct, 2), round(tt, 2)] for i, (ct, tt, nc, name) in enumerate(top)]
-        for label, _ in codes:
+        if a.before_prof:  # the earlier profile of the before code
+            top, parts["before"] = _read(Path(a.before_prof), "/work/main")
+            walls["before"] = (a.before_wall, a.before_wall)
+            tables["before"] = pd.read_csv(a.before_table)
+            rows = ([["before", 0, "wall time of the profiled run (s)", None, a.before_wall, None]] +
+                    [["before", i + 1, name, nc, round(ct, 2), round(tt, 2)] for i, (ct, tt, nc, name) in enumerate(top)]
+                    + rows)
+        for label in ("before", "after"):
             rows += [[label, "part", k, None, round(v, 2), None] for k, v in sorted(parts[label].items())]
     b, f = tables["before"], tables["after"]
     cols = [c for c in b.columns if c not in WALL]
@@ -111,6 +131,10 @@ def main() -> int:
              f"(slowest {walls['after'][1]:.1f} s).",
              "Rows 'part': the cumulative seconds of the functions this work changed (machine loading, the "
              "Group's decomposition and region counts, mesh classification) and of the frame simulation.",
+             *([f"The before profile ({a.before_prof}) and table ({a.before_table}) were taken earlier with the "
+                f"before code on the idle machine ({a.before_wall} s); only the after code ran now, on the shared "
+                f"machine, so the walls are not back to back (the parts are the better comparison)."]
+               if a.before_prof else []),
              "Top 10 by cumulative time, without the per-row call chain (cli, run_config, iter_chunk, "
              "evaluate) that contains everything.",
              f"Every column except the wall-time columns is identical before and after (==): {same}.",

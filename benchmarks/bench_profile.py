@@ -124,24 +124,24 @@ def main() -> int:
     cols = [c for c in b.columns if c not in WALL]
     same = list(b.columns) == list(f.columns) and b[cols].equals(f[cols])
     notes = [f"Command profiled: sortfirst run benchmarks/profile_group.yaml --out DIR --overwrite --quiet "
-             f"({len(b)} rows; serial), under cProfile, each after one identical run that warms the numba, "
-             f"scene and triangle caches; before = commit {BEFORE}, after = this branch.",
-             f"Wall time under cProfile, the fastest of {a.repeat} run(s) each (alternating): before "
+             f"({len(b)} rows; serial), under cProfile, on warm numba, scene and triangle caches"
+             f"{' (after one unmeasured warm-up run each)' if not a.no_warmup else ''}; before = commit {BEFORE}, "
+             f"after = this branch.",
+             f"Wall time under cProfile, the fastest of {a.repeat} run(s) each: before "
              f"{walls['before'][0]:.1f} s (slowest {walls['before'][1]:.1f} s), after {walls['after'][0]:.1f} s "
              f"(slowest {walls['after'][1]:.1f} s).",
              "Rows 'part': the cumulative seconds of the functions this work changed (machine loading, the "
              "Group's decomposition and region counts, mesh classification) and of the frame simulation.",
              *([f"The before profile ({a.before_prof}) and table ({a.before_table}) were taken earlier with the "
-                f"before code on the idle machine ({a.before_wall} s); only the after code ran now, on the shared "
-                f"machine, so the walls are not back to back (the parts are the better comparison)."]
+                f"before code on the idle machine ({a.before_wall} s; 6.6 s of it loading machine YAMLs); only the after code ran now, "
+                f"so the walls are not back to back."]
                if a.before_prof else []),
              "Top 10 by cumulative time, without the per-row call chain (cli, run_config, iter_chunk, "
              "evaluate) that contains everything.",
              f"Every column except the wall-time columns is identical before and after (==): {same}.",
              "SimPy (simulator/engine.py, frame.py's network) dominates what remains; it is being replaced "
              "separately, so its share will change.",
-             "The machine was shared with other engineers' jobs (2 cores): wall times are noisy. On the idle "
-             "machine the same profile before took 48.1 s (warm), 6.6 s of it loading machine YAMLs."]
+             "The machine was shared with other engineers' jobs (2 cores): wall times are noisy."]
     doc = {"title": "Profile of one sweep group (bluntfin view 0, 168 rows), before and after",
            "command": " ".join([".venv/bin/python benchmarks/bench_profile.py", *sys.argv[1:]]),
            "machine": machine(), "date": datetime.date.today().isoformat(),

@@ -1,4 +1,4 @@
-"""One line on stderr when numba compiles this package's kernels (first use: ~15 s, then cached).
+"""One line on stderr when numba compiles this package's kernels (first use, then cached on disk).
 
 numba fires its "numba:compile" event only on a cache miss (a kernel found in the on-disk cache is
 loaded without the event), so the notice appears exactly when a kernel is really being compiled.
@@ -11,7 +11,7 @@ import importlib.abc
 import importlib.machinery
 import sys
 
-NOTICE = ("sortfirst: compiling the numba kernels for first use (about 15 s; "
+NOTICE = ("sortfirst: compiling the numba kernels for first use (10-40 s, once; "
           "cached for later runs)...")
 _state = {"installed": False, "shown": False, "quiet": False}
 

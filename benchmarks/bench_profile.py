@@ -28,7 +28,8 @@ CHAIN = ("builtins.exec", "<module>", "cli.py", "commands/run.py", "run_config",
          "(evaluate)")
 # the parts this work changed, reported whatever their rank
 PARTS = ("(load_machine)", "(decomposition)", "(region_counts)", "(classify_cells)", "(simulate)")
-WALL = ("wall_seconds", "decomposition_seconds", "sim_wall_seconds")
+# how a number was computed, not the number: wall times, the engine's event count, the network's name
+WALL = ("wall_seconds", "decomposition_seconds", "sim_wall_seconds", "events", "network")
 
 
 def _profile(label: str, before: str | None, tmp: Path, config: Path = CONFIG,
@@ -138,10 +139,9 @@ def main() -> int:
                if a.before_prof else []),
              "Top 10 by cumulative time, without the per-row call chain (cli, run_config, iter_chunk, "
              "evaluate) that contains everything.",
-             f"Every column except the wall-time columns is identical before and after (==): {same}.",
-             "SimPy (simulator/engine.py, frame.py's network) dominates what remains; it is being replaced "
-             "separately, so its share will change.",
-             "The machine was shared with other engineers' jobs (2 cores): wall times are noisy."]
+             f"Every column except {', '.join(WALL)} is identical before and after (==): {same}.",
+             "before: the SimPy engine (the network default then); after: max-plus, the default now.",
+             "load average (1, 5, 15 min) at the end: " + ", ".join(f"{x:.2f}" for x in os.getloadavg())]
     doc = {"title": "Profile of one sweep group (bluntfin view 0, 168 rows), before and after",
            "command": " ".join([".venv/bin/python benchmarks/bench_profile.py", *sys.argv[1:]]),
            "machine": machine(), "date": datetime.date.today().isoformat(),

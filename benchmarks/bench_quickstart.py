@@ -69,11 +69,12 @@ def main() -> int:
            "command": f".venv/bin/python benchmarks/bench_quickstart.py --repeat {a.repeat}",
            "machine": machine(), "date": datetime.date.today().isoformat(),
            "columns": ["code", "runs", "min (s)", "median (s)", "max (s)"], "rows": rows,
-           "notes": [f"before = commit {BEFORE}, after = this branch; runs alternate, after one warm-up run each "
+           "notes": [f"before = commit {BEFORE}, after = the working tree; runs alternate, after one warm-up run each "
                      "(numba kernels and the triangle cache warm, as after `make run`'s install step).",
-                     "The whole command: imports, 112 rows (simulated on the discrete-event network), 6 plots in "
-                     "3 formats, report.md.",
-                     "The machine was shared with other engineers' jobs (2 cores): wall times are noisy."]}
+                     "The whole command: imports, 112 rows (simulated on each code's default network: before "
+                     "discrete-event, after max-plus; the same numbers), 6 plots in 3 formats, report.md. "
+                     "Goal: <= 15 s.",
+                     "load average (1, 5, 15 min) at the end: " + ", ".join(f"{x:.2f}" for x in os.getloadavg())]}
     (ROOT / "benchmarks" / "results" / "quickstart.json").write_text(json.dumps(doc, indent=1) + "\n")
     print(json.dumps(doc, indent=1))
     return 0

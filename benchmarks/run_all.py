@@ -28,8 +28,9 @@ OUTPUTS = {
     "stress_p1024": ["--out", "{out}/stress_p1024.md"],
     "bench_render": ["--json", "{out}/bench_render.json"],
 }
-NOT_BENCHMARKS = {"run_all", "report", "reproduction_report"}  # they render docs (tests/test_docs.py,
-# tests/experiments/test_reproduction_report.py check them)
+NOT_BENCHMARKS = {"run_all", "report", "reproduction_report", "reproduction_timing"}  # they render docs
+# or results from finished runs (tests/test_docs.py, tests/experiments/test_reproduction_report.py and
+# test_reproduction_timing.py check them)
 
 
 def scripts(only: list[str] | None = None) -> list[Path]:

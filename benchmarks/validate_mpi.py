@@ -6,9 +6,9 @@ predictions are the simulator's on the `host` machine (`sortfirst calibrate --ho
 Writes benchmarks/results/mpi_validation.json (all rows) and the tables of docs/validation.md
 (between its `<!-- tables -->` markers).
 
-Full run (an idle machine, about an hour):
+Full run (an idle machine, about 8 minutes on 2 cores):
     python benchmarks/validate_mpi.py --datasets bluntfin lox-post --views 0 1 \\
-        --workloads count weighted --P 1 2 4 --repeat 5
+        --workloads count weighted --P 1 2 4 --repeat 3
 """
 from __future__ import annotations
 

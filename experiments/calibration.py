@@ -17,8 +17,8 @@ CPU-speed factor of the render calibration (bluntfin's 59.6 s, Table 4) to price
 """
 from __future__ import annotations
 
+import contextlib
 import itertools
-
 import time
 from dataclasses import asdict, dataclass
 from typing import Callable
@@ -64,6 +64,23 @@ def cpu_clock() -> float:
     """CPU seconds of this process: on a shared host, time spent preempted is not counted (wall
     time would be inflated by the other jobs' load, and by more the longer a timing lasts)."""
     return time.process_time()
+
+
+@contextlib.contextmanager
+def one_thread():
+    """Run the timed kernels on one thread: numba's pool and the BLAS pool (numpy's matmul in the
+    projection) each limited to 1. A timing is process CPU time, which counts every thread of a
+    pool, so a multi-threaded kernel would be priced at the sum over its threads (2x for the
+    projection's matmul on 2 cores), and the model prices work per processor, on one core."""
+    import numba
+    from threadpoolctl import threadpool_limits
+    before = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        with threadpool_limits(limits=1):
+            yield
+    finally:
+        numba.set_num_threads(before)
 
 
 def _time(fn: Callable[[], object], repeats: int) -> np.ndarray:
@@ -295,10 +312,11 @@ def host_unit_costs(repeats: int = 9, ops=None, seed: int = 0, record_bytes: int
         raise ValueError(f"no micro-benchmark for: {', '.join(unknown)}")
     kernels = _kernels(np.random.default_rng(seed), int(record_bytes))
     out = {}
-    for op in ops:
-        if progress:
-            progress(op)
-        out[op] = kernels[op](repeats)
+    with one_thread():
+        for op in ops:
+            if progress:
+                progress(op)
+            out[op] = kernels[op](repeats)
     return out
 
 

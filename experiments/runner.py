@@ -214,6 +214,24 @@ def cache_plan(cfg: Config, backend: str | None = None, workers: int | None = No
             "chunks": len(work_units(_groups(tasks), kind, nworkers)), "cache": stats.summary()}
 
 
+def worker_threads(workers: int, cpus: int | None = None) -> int:
+    """numba threads per worker process: the cores shared out, so that `workers` processes with
+    parallel kernels do not oversubscribe the host (results do not depend on the thread count)."""
+    return max(1, (cpus or os.cpu_count() or 1) // max(1, workers))
+
+
+def _init_worker(parent: int, threads: int) -> None:
+    """Worker initializer: numba's thread share (before numba starts its pool), then the parent
+    watch."""
+    if "numba" in sys.modules:
+        import numba
+        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+    else:
+        own = os.environ.get("NUMBA_NUM_THREADS", "")
+        os.environ["NUMBA_NUM_THREADS"] = str(min(threads, int(own)) if own.isdigit() and int(own) > 0 else threads)
+    _die_with_parent(parent)
+
+
 def _die_with_parent(parent: int) -> None:
     """Worker initializer: exit when the parent process dies (kill -9 included), never orphaned."""
     if sys.platform.startswith("linux"):
@@ -317,7 +335,8 @@ def _run_locked(cfg, out, runs, inputs, keys, settings, resume, overwrite, kind,
         chunks = split_groups(groups, nworkers)
         # spawn, not fork: numba's OpenMP thread pool must not be forked
         with ProcessPoolExecutor(max_workers=nworkers, mp_context=multiprocessing.get_context("spawn"),
-                                 initializer=_die_with_parent, initargs=(os.getpid(),)) as ex:
+                                 initializer=_init_worker,
+                                 initargs=(os.getpid(), worker_threads(nworkers))) as ex:
             futures = [ex.submit(evaluate_chunk_counted, settings, c, str(table.rows_dir)) for c in chunks]
             for fut in as_completed(futures):
                 took(fut.result())

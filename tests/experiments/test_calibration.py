@@ -143,3 +143,22 @@ def test_machine_files_carry_the_measured_costs_and_agree():
         assert m.costs[op] == pytest.approx(f * ha[k], rel=1e-4)
     for name in ("parsytec-cc-32", "parsytec-cc-64", "parsytec-cc-128", "ideal"):
         assert dict(load_machine(name).costs) == dict(m.costs)
+
+
+def test_timed_kernels_run_on_one_thread_and_the_pools_are_restored():
+    """Calibration timings are process CPU time, which counts every pool thread: inside one_thread()
+    numba and the BLAS pool run one thread each; afterwards both are as before."""
+    import numba
+    from threadpoolctl import threadpool_info
+    from sortfirst.experiments.calibration import one_thread
+
+    def blas_threads():
+        return [p["num_threads"] for p in threadpool_info() if p.get("user_api") == "blas"]
+
+    numba_before, blas_before = numba.get_num_threads(), blas_threads()
+    assert blas_before, "numpy's BLAS pool is not visible to threadpoolctl"
+    with one_thread():
+        assert numba.get_num_threads() == 1
+        assert all(n == 1 for n in blas_threads())
+    assert numba.get_num_threads() == numba_before
+    assert blas_threads() == blas_before

@@ -131,3 +131,31 @@ def test_images_are_rendered_only_when_asked_and_change_no_number(tmp_path):
     a = _det(pd.read_parquet(tmp_path / "counts" / "table.parquet"))
     b = _det(pd.read_parquet(tmp_path / "images" / "table.parquet"))
     pd.testing.assert_frame_equal(a, b)  # the full render's counts equal the counts-only path's
+
+
+def test_worker_thread_share_divides_the_cores():
+    from sortfirst.experiments.runner import worker_threads
+    assert [worker_threads(w, 2) for w in (1, 2, 3)] == [2, 1, 1]
+    assert [worker_threads(w, 8) for w in (1, 2, 3, 8, 16)] == [8, 4, 2, 1, 1]
+
+
+def test_worker_initializer_sets_numba_threads_before_numba_starts():
+    """A spawned worker gets its thread share in NUMBA_NUM_THREADS (numba reads it at import), and a
+    smaller value the user set is kept."""
+    import multiprocessing
+    import os
+    from concurrent.futures import ProcessPoolExecutor
+    from sortfirst.experiments.runner import _init_worker
+    ctx = multiprocessing.get_context("spawn")
+    for threads, own, want in ((1, None, "1"), (3, "2", "2"), (2, "5", "2")):
+        old = os.environ.pop("NUMBA_NUM_THREADS", None)
+        try:
+            if own is not None:
+                os.environ["NUMBA_NUM_THREADS"] = own
+            with ProcessPoolExecutor(1, mp_context=ctx, initializer=_init_worker,
+                                     initargs=(os.getpid(), threads)) as ex:
+                assert ex.submit(os.getenv, "NUMBA_NUM_THREADS").result() == want
+        finally:
+            os.environ.pop("NUMBA_NUM_THREADS", None)
+            if old is not None:
+                os.environ["NUMBA_NUM_THREADS"] = old

@@ -66,8 +66,8 @@ def main(argv=None) -> int:
            "rows": rows,
            "notes": [f"whole command as a subprocess, {a.repeat} runs per case (min / median / max)",
                      "mpi_run: the MPI launch alone (start-up of the ranks, set-up, warm-up frame, timed frames)",
-                     f"shared machine (other engineers' jobs running): load average {load[0]:.1f}, {load[1]:.1f}, "
-                     f"{load[2]:.1f} at the end; regenerate on an idle machine"]}
+                     f"load average (1, 5, 15 min) at the end: {load[0]:.1f}, {load[1]:.1f}, {load[2]:.1f} "
+                     "(above about 1 on 2 cores, other jobs shared the machine and the times are inflated)"]}
     Path(a.json_out).parent.mkdir(parents=True, exist_ok=True)
     Path(a.json_out).write_text(json.dumps(res, indent=1))
     return 0

@@ -9,7 +9,6 @@ copy), imported through PYTHONPATH by the same interpreter. Every cold measureme
 empty cache folder."""
 from __future__ import annotations
 
-import argparse
 import datetime
 import json
 import os
@@ -47,15 +46,11 @@ def _wall(cmd, env) -> float:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--before", default=None, help="the before package's folder (default: git archive of it)")
-    ap.add_argument("--repeat", type=int, default=2)
-    ap.add_argument("--smoke", action="store_true", help="tiny and after-only: only checks that the script runs")
-    a = ap.parse_args()
     sys.path.insert(0, str(ROOT / "benchmarks"))
     sys.path.insert(0, str(DRIVERS))
     from bench_skips import machine
-    from before import BEFORE, before_copy
+    from before import BEFORE, before_after_args, before_copy
+    a = before_after_args(2, "tiny and after-only: only checks that the script runs")
     if a.smoke:  # the current cache, a synthetic scene: the driver runs, nothing is measured
         env = {**os.environ, "SORTFIRST_DATA": os.environ.get("SORTFIRST_DATA", "")}
         r = _json([PY, str(DRIVERS / "first_call_driver.py"), "simulate", "synthetic:dims=6x6x6,seed=0", "OHD", "2"], env)

@@ -6,7 +6,6 @@ before and after the sweep/first-call work, alternating runs; wall time of the w
 "before": the package at the commit before this work (benchmarks/drivers/before.py)."""
 from __future__ import annotations
 
-import argparse
 import datetime
 import json
 import os
@@ -39,15 +38,11 @@ def _run(config: str, out: Path, env: dict) -> float:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--before", default=None, help="the before package's folder (default: git archive of it)")
-    ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--smoke", action="store_true", help="a tiny config, after only: only checks that the script runs")
-    a = ap.parse_args()
     sys.path.insert(0, str(ROOT / "benchmarks"))
     sys.path.insert(0, str(DRIVERS))
     from bench_skips import machine
-    from before import BEFORE, before_copy
+    from before import BEFORE, before_after_args, before_copy
+    a = before_after_args(3, "a tiny config, after only: only checks that the script runs")
     with tempfile.TemporaryDirectory() as d:
         if a.smoke:
             cfg = Path(d) / "tiny.yaml"

@@ -36,15 +36,20 @@ def _run(folder: Path, total: float, events: int, network: str, wall: float, ela
     return folder, log
 
 
-def test_equal_tables_and_the_time_split(tmp_path):
-    mod = _script()
-    a, la = _run(tmp_path / "before", 2.0, 100, "discrete-event", 3.0, "1:02:03", 100.0)
-    b, lb = _run(tmp_path / "after", 2.0, 9, "max-plus", 2.0, "4:30.5", 40.0)
+def _compare(tmp_path, before, after) -> tuple[int, dict]:
+    """Run the script on two tiny runs; (exit code, {quantity: [before, after]})."""
+    a, la = _run(tmp_path / "before", *before)
+    b, lb = _run(tmp_path / "after", *after)
     out = tmp_path / "reproduction.json"
-    assert mod.main(["--before", str(a), "--before-log", str(la), "--after", str(b), "--after-log", str(lb),
-                     "--out", str(out)]) == 0
-    doc = json.loads(out.read_text())
-    rows = {r[0]: r[1:] for r in doc["rows"]}
+    rc = _script().main(["--before", str(a), "--before-log", str(la), "--after", str(b),
+                         "--after-log", str(lb), "--out", str(out)])
+    return rc, {r[0]: r[1:] for r in json.loads(out.read_text())["rows"]}
+
+
+def test_equal_tables_and_the_time_split(tmp_path):
+    rc, rows = _compare(tmp_path, (2.0, 100, "discrete-event", 3.0, "1:02:03", 100.0),
+                        (2.0, 9, "max-plus", 2.0, "4:30.5", 40.0))
+    assert rc == 0
     assert rows["wall time"][0] == "62 min 3 s" and rows["wall time"][1].startswith("**4 min 30 s**")
     assert rows["CPU time, user + system (s)"] == [102, 42]
     assert rows["rows' time, sum over rows (s)"] == [4, 3]
@@ -53,11 +58,7 @@ def test_equal_tables_and_the_time_split(tmp_path):
 
 
 def test_a_changed_modelled_number_is_reported(tmp_path):
-    mod = _script()
-    a, la = _run(tmp_path / "before", 2.0, 100, "discrete-event", 3.0, "10:00", 100.0)
-    b, lb = _run(tmp_path / "after", 2.0000000000000004, 100, "discrete-event", 3.0, "5:00", 50.0)
-    out = tmp_path / "reproduction.json"
-    assert mod.main(["--before", str(a), "--before-log", str(la), "--after", str(b), "--after-log", str(lb),
-                     "--out", str(out)]) == 1
-    rows = {r[0]: r[1:] for r in json.loads(out.read_text())["rows"]}
+    rc, rows = _compare(tmp_path, (2.0, 100, "discrete-event", 3.0, "10:00", 100.0),
+                        (2.0000000000000004, 100, "discrete-event", 3.0, "5:00", 50.0))
+    assert rc == 1
     assert rows["tables equal on every modelled column"][1] == "NO: total"

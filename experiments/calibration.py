@@ -334,14 +334,18 @@ def host_cpu() -> str:
 
 
 # ---- the render fit (shared by `sortfirst calibrate` and `calibrate --host`) ---------------------
-def nnls_small(A, b):
-    """Exact non-negative least squares for a few columns: best over all column subsets."""
+def nnls_small(A, b, keep: int | None = None):
+    """Exact non-negative least squares for a few columns: best over all column subsets.
+    keep: only subsets holding that column, with its coefficient > 0 (Eq. 1 has per-triangle work
+    on every triangle, so alpha_T may not vanish)."""
     import numpy as np
     best, best_x = np.inf, np.zeros(A.shape[1])
     for k in range(1, A.shape[1] + 1):
         for cols in itertools.combinations(range(A.shape[1]), k):
+            if keep is not None and keep not in cols:
+                continue
             x, *_ = np.linalg.lstsq(A[:, cols], b, rcond=None)
-            if (x >= 0).all():
+            if (x >= 0).all() and (keep is None or x[cols.index(keep)] > 0):
                 r = float(np.sum((A[:, cols] @ x - b) ** 2))
                 if r < best:
                     best, best_x = r, np.zeros(A.shape[1])

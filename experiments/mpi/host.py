@@ -12,7 +12,6 @@ import json
 import os
 import platform
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -59,33 +58,6 @@ def measure_network(P: int = 2, repeat: int = 20, mpiexec: str | None = None, ti
 
 
 # ---- operation costs -----------------------------------------------------------------------------
-def _best(fn, repeat: int) -> float:
-    best = float("inf")
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
-
-
-def _nnls_with(A: np.ndarray, b: np.ndarray, keep: int) -> np.ndarray:
-    """Least squares with non-negative coefficients over the column subsets containing `keep`,
-    its coefficient > 0 (Eq. 1 has per-triangle work on every triangle)."""
-    import itertools
-    best, best_x = np.inf, np.zeros(A.shape[1])
-    others = [c for c in range(A.shape[1]) if c != keep]
-    for k in range(len(others) + 1):
-        for sub in itertools.combinations(others, k):
-            cols = [keep, *sub]
-            x, *_ = np.linalg.lstsq(A[:, cols], b, rcond=None)
-            if (x >= 0).all() and x[0] > 0:
-                r = float(np.sum((A[:, cols] @ x - b) ** 2))
-                if r < best:
-                    best, best_x = r, np.zeros(A.shape[1])
-                    best_x[cols] = x
-    return best_x
-
-
 def host_operation_costs(scene, regions: int = 24, repeat: int = 3, seed: int = 0) -> dict[str, tuple[float, str]]:
     """Seconds per operation of every vocabulary name on this host (one thread, best of `repeat`,
     kernels compiled first), each with how it was measured: op -> (seconds, source)."""
@@ -101,7 +73,7 @@ def host_operation_costs(scene, regions: int = 24, repeat: int = 3, seed: int = 
     coef = nnls_small(A * w[:, None], t * w)
     forced = coef[1] <= 0
     if forced:  # N_T collinear with N_S on a small scene: the best fit that keeps alpha_T > 0
-        coef = _nnls_with(A * w[:, None], t * w, keep=1)
+        coef = nnls_small(A * w[:, None], t * w, keep=1)
     for op, c in zip(("render_triangle", "render_span", "render_pixel"), coef[1:]):
         out[op] = (float(c), f"NNLS of t = c0 + aT N_T + aS N_S + aP N_P over {len(t)} regions of "
                              f"{sc.dataset} view {sc.view} (calibrate.regression_samples, 1 thread), unscaled"

@@ -236,11 +236,11 @@ def test_terminated_measure_leaves_no_ranks(host_file, tmp_path):
 
 def test_render_fit_keeping_alpha_t():
     """Exact data t = 2 N_T + 3 N_S: recovered; and with N_T's column forced when the data want 0."""
-    from sortfirst.experiments.mpi.host import _nnls_with
+    from sortfirst.experiments.calibration import nnls_small
     rng = np.random.default_rng(0)
     X = rng.uniform(1, 100, size=(12, 2))
     A = np.column_stack([np.ones(12), X])
-    x = _nnls_with(A, 2 * X[:, 0] + 3 * X[:, 1], keep=1)
+    x = nnls_small(A, 2 * X[:, 0] + 3 * X[:, 1], keep=1)
     assert x == pytest.approx([0, 2, 3], abs=1e-9)
-    x = _nnls_with(A, 3 * X[:, 1] - 0.5 * X[:, 0] + 400, keep=1)
+    x = nnls_small(A, 3 * X[:, 1] - 0.5 * X[:, 0] + 400, keep=1)
     assert x[1] > 0 and (x >= 0).all()

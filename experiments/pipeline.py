@@ -4,7 +4,7 @@ scene -> workload context -> decomposition -> classification -> rendering counts
 
 Within a group each scene is built once, each workload context once per workload model (its arrays
 are shared by every algorithm and P), each decomposition once per (algorithm, P, mesh, workload),
-and each decomposition's region counts once; only the frame simulation runs per machine variant.
+and each decomposition's region counts once (from the scene's span table, tabulated once); only the frame simulation runs per machine variant.
 This is also the code path of `sortfirst simulate`, so a config row and a CLI call agree.
 """
 from __future__ import annotations
@@ -152,6 +152,7 @@ class Group:
         self._dec: dict = {}
         self._counts: dict = {}
         self._seq = None
+        self._spans = None
 
     def use_scene(self) -> None:
         """Count one row's use of the scene (built once, in __init__)."""
@@ -193,11 +194,20 @@ class Group:
             from sortfirst.algorithms.render.counts import region_work
             if self.s.render_counts == "full" or self.s.images_dir:
                 c = self.render(d)
+            elif self.s.render_counts == "exact" and d.indices is not None:
+                c = self.span_table().region_counts(d.owner, d.indices, d.P)
             else:
                 w = region_work(self.scene, d.owner, d.indptr, d.indices, d.P)
                 c = w.true if self.s.render_counts == "exact" else w.bbox
             self._counts[key] = c
         return self._counts[key]
+
+    def span_table(self):
+        """The scene's spans per scanline, tabulated at the first exact count (render/counts.py)."""
+        if self._spans is None:
+            from sortfirst.algorithms.render.counts import span_table
+            self._spans = span_table(self.scene)
+        return self._spans
 
     def render(self, d) -> np.ndarray:
         """Render the sort-first frame of `d` (each region from its own triangles, stitched); save it

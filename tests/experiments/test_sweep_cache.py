@@ -95,3 +95,24 @@ def test_cached_rows_equal_rows_of_a_fresh_group():
               if (r["algorithm"], r["P"], r["workload"], r["primitive_bytes"], r["render_triangle"])
               == ("OHD", 4, "count", 16, rt)}
     assert len(set(totals.values())) == len(BW) * len(LAT)
+
+
+def test_group_counts_from_the_span_table_equal_the_triangle_pass():
+    """The Group counts every decomposition from the scene's span table; each equals the pass
+    over the triangles (region_work), for every Table 1 algorithm, P and both workload models."""
+    import numpy as np
+
+    from sortfirst.algorithms.catalog import TABLE1
+    from sortfirst.algorithms.render.counts import region_work
+
+    g = pipeline.Group(pipeline.Settings(W, H), SPEC, "0")
+    m = load_machine("parsytec-cc")
+    n = 0
+    for wl in WORKLOADS:
+        ctx = g.context(wl, m)
+        for a, P in itertools.product(TABLE1, (1, 3, 8)):
+            d = g.decomposition(a, P, 16, ctx)
+            want = region_work(g.scene, d.owner, d.indptr, d.indices, d.P).true
+            assert np.array_equal(g.region_counts(d), want), (a, P, wl)
+            n += 1
+    assert g._spans is not None and n == 2 * 3 * len(TABLE1)

@@ -13,7 +13,7 @@ from helpers.meshes import block_scene
 from sortfirst.algorithms.render import regions as rr
 from sortfirst.algorithms.render import transfer_function as tfm
 from sortfirst.algorithms.render.renderer import region_triangles, render, render_decomposition
-from sortfirst.algorithms.render.counts import frame_counts, region_counts, region_work
+from sortfirst.algorithms.render.counts import frame_counts, region_counts, region_work, span_table
 
 TF = tfm.from_dict({"color": [[0, 0.1, 0.2, 0.9], [0.5, 0.1, 0.9, 0.3], [1, 1, 0.3, 0.1]],
                     "opacity": [[0, 0.3], [0.5, 2.0], [1, 6.0]], "length_unit": "extent"})
@@ -51,6 +51,7 @@ def check_stitch(sc, owner, P, tf=TF):
     assert np.array_equal(d.image, seq.image)  # in fact bit-identical
     w = region_work(sc, owner, indptr, indices, P)
     assert np.array_equal(d.counts, w.true)
+    assert np.array_equal(span_table(sc).region_counts(owner, indices, P), d.counts)
     assert np.array_equal(w.bbox, bbox_counts_brute(sc.bboxes, owner, P))
     assert np.array_equal(w.true[:, 0], w.bbox[:, 0])  # exact classification sends the bb-count
     assert w.true[:, 2].sum() == seq.N_P  # pixels are never replicated, spans are
@@ -88,6 +89,20 @@ def test_random_owner_maps_stitch_exactly(seed, P, cell, az, el):
     occ[0, 0, 0] = True
     sc, *_ = block_scene(occ, W=32, H=30, az=az, el=el, seed=seed)
     check_stitch(sc, random_owner(rng, 32, 30, P, cell), P)
+
+
+def test_span_table_counts_every_owner_map_of_a_scene():
+    """One table, many owner maps (as a sweep uses it): each equals the renderer's own counts."""
+    sc, *_ = block_scene(np.ones((3, 4, 3), bool), W=45, H=38, az=61, el=-24)
+    st = span_table(sc)
+    rng = np.random.default_rng(3)
+    for P, cell in ((1, 1), (2, 45), (5, 1), (7, 4), (16, 2)):
+        owner = random_owner(rng, 45, 38, P, cell)
+        indptr, indices = classify(sc.bboxes, owner, P)
+        d = render_decomposition(sc, TF, owner, indptr, indices, P)
+        assert np.array_equal(st.region_counts(owner, indices, P), d.counts)
+    with pytest.raises(ValueError, match="does not match"):
+        st.region_counts(np.zeros((38, 44), np.int32), indices, P)
 
 
 def test_frame_counts_match_render():

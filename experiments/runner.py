@@ -151,6 +151,36 @@ def split_groups(groups: list[list[tuple]], workers: int) -> list[list[tuple]]:
     return chunks
 
 
+def dataset_bytes(spec: str, data_dir: str | None) -> int:
+    """A size proxy that orders the work, never a result: the bytes of the files a dataset spec
+    reads, or for a grid made in code those of its PLOT3D form (xyz and 5 q values, float32)."""
+    from sortfirst.algorithms.scene import datasets as ds
+    paths = []
+    if spec in ds.REAL:
+        d = ds.data_dir(data_dir)
+        paths = [d / f for f in ds.REAL[spec][:2]] if d is not None else []
+    elif ":" in spec and not spec.startswith("synthetic:"):
+        paths = [Path(p.split("=", 1)[-1]) for p in spec.split(":", 1)[1].split(",")]
+    else:
+        try:
+            dims = ds.dims_of(spec)
+        except InputError:
+            dims = None
+        return 32 * math.prod(dims) if dims else 0
+    return sum(p.stat().st_size for p in paths if p.is_file())
+
+
+def largest_first(chunks: list[list[tuple]], data_dir: str | None) -> list[list[tuple]]:
+    """Chunks in decreasing order of rows x dataset size, so that the last chunks to finish are
+    small ones and no worker idles long at the end (longest processing time first)."""
+    size: dict[str, int] = {}
+    for c in chunks:
+        spec = c[0][2]["dataset"]
+        if spec not in size:
+            size[spec] = dataset_bytes(spec, data_dir)
+    return sorted(chunks, key=lambda c: -len(c) * size[c[0][2]["dataset"]])
+
+
 def iter_chunk(settings, tasks: list[tuple], stats=None, dry: bool = False):
     """(key, inputs, row) of every task of one (dataset, view) chunk, as each finishes; the Group's
     cache hits and misses are added to `stats` (a pipeline.CacheStats) when given."""
@@ -332,7 +362,7 @@ def _run_locked(cfg, out, runs, inputs, keys, settings, resume, overwrite, kind,
     elif kind == "processes":
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor, as_completed
-        chunks = split_groups(groups, nworkers)
+        chunks = largest_first(split_groups(groups, nworkers), cfg.data_dir)
         # spawn, not fork: numba's OpenMP thread pool must not be forked
         with ProcessPoolExecutor(max_workers=nworkers, mp_context=multiprocessing.get_context("spawn"),
                                  initializer=_init_worker,
@@ -344,8 +374,8 @@ def _run_locked(cfg, out, runs, inputs, keys, settings, resume, overwrite, kind,
         from dask.distributed import Client, as_completed
         with (Client(address) if address else Client(n_workers=nworkers, threads_per_worker=1,
                                                        processes=True, dashboard_address=None)) as client:
-            chunks = split_groups(groups, nworkers if not address else max(
-                nworkers, sum(client.nthreads().values())))
+            chunks = largest_first(split_groups(groups, nworkers if not address else max(
+                nworkers, sum(client.nthreads().values()))), cfg.data_dir)
             rows_dir = None if address else str(table.rows_dir)  # a remote cluster may not share it
             futures = [client.submit(evaluate_chunk_counted, settings, c, rows_dir, pure=False) for c in chunks]
             for fut in as_completed(futures):

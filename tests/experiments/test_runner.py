@@ -159,3 +159,23 @@ def test_worker_initializer_sets_numba_threads_before_numba_starts():
             os.environ.pop("NUMBA_NUM_THREADS", None)
             if old is not None:
                 os.environ["NUMBA_NUM_THREADS"] = old
+
+
+def test_largest_chunks_go_first(tmp_path):
+    """Work is handed out by decreasing rows x dataset size; a grid made in code is sized by its
+    PLOT3D form (32 bytes a point), a file-based one by its files."""
+    from sortfirst.experiments.runner import dataset_bytes, largest_first
+
+    mesh = tmp_path / "m.vtk"
+    mesh.write_bytes(b"x" * 40_000)
+    small, big = "synthetic:dims=4x4x4,seed=0", "synthetic:dims=9x8x7,seed=1"
+    assert dataset_bytes(small, None) == 32 * 64 and dataset_bytes(big, None) == 32 * 504
+    assert dataset_bytes(f"mesh:{mesh}", None) == 40_000
+
+    def chunk(spec, n, tag):
+        return [(f"{tag}{i}", None, {"dataset": spec}) for i in range(n)]
+
+    chunks = [chunk(small, 10, "a"), chunk(big, 1, "b"), chunk(f"mesh:{mesh}", 1, "c"),
+              chunk(big, 3, "d"), chunk(small, 10, "e")]
+    order = [c[0][0] for c in largest_first(chunks, None)]
+    assert order == ["d0", "c0", "a0", "e0", "b0"]  # 48384, 40000, 20480, 20480 (ties keep order), 16128

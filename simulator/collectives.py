@@ -150,15 +150,17 @@ def exchange(prog: Program, nbytes: np.ndarray) -> None:
     """All-to-all personalized: nbytes[src, dst] bytes (diagonal = local, not sent)."""
     P = prog.P
     nbytes = np.asarray(nbytes, dtype=np.int64)
-    incoming: list[list[int]] = [[] for _ in range(P)]
-    src = np.arange(P)
-    for k in range(1, P):
-        dst = (src + k) % P
-        sizes = nbytes[src, dst]
-        for s in np.flatnonzero(sizes > 0):
-            incoming[dst[s]].append(prog.send(int(s), int(dst[s]), int(sizes[s])))
+    src = np.broadcast_to(np.arange(P), (max(P - 1, 0), P))
+    dst = (src + np.arange(1, P)[:, None]) % P   # row k-1: every node's k-th message
+    sizes = nbytes[src, dst]
+    posted = sizes > 0                            # row-major: the posting order
+    ids = prog.send_many(src[posted], dst[posted], sizes[posted])
+    to = dst[posted]
+    order = np.argsort(to, kind="stable")         # each node's incoming messages, by id
+    bounds = np.searchsorted(to[order], np.arange(P + 1))
+    by_id = ids[order].tolist()
     for d in range(P):
-        prog.recv(d, incoming[d])
+        prog.recv(d, by_id[bounds[d]:bounds[d + 1]])
 
 
 def gather(prog: Program, root: int, nbytes) -> None:

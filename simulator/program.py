@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
+
 BEGIN, BUSY, SEND, RECV, END = range(5)
 
 
@@ -69,6 +71,27 @@ class Program:
         self.step_of.append(len(self.steps) - 1)
         self.actions[src].append((SEND, m))
         return m
+
+    def send_many(self, src: np.ndarray, dst: np.ndarray, nbytes: np.ndarray) -> np.ndarray:
+        """Post messages in the given order, as that many send() calls would; returns their ids."""
+        src = np.asarray(src, dtype=np.int64)
+        dst = np.asarray(dst, dtype=np.int64)
+        nbytes = np.asarray(nbytes, dtype=np.int64)
+        if (src == dst).any():
+            raise ValueError("a message needs two different nodes")
+        if (nbytes <= 0).any():
+            raise ValueError("a message carries at least one byte")
+        m = len(self.src)
+        ids = np.arange(m, m + src.size, dtype=np.int64)
+        s_list = src.tolist()
+        self.src.extend(s_list)
+        self.dst.extend(dst.tolist())
+        self.nbytes.extend(nbytes.tolist())
+        self.step_of.extend([len(self.steps) - 1] * src.size)
+        acts = self.actions
+        for k, i in zip(s_list, ids.tolist()):
+            acts[k].append((SEND, i))
+        return ids
 
     def recv(self, node: int, ids) -> None:
         ids = list(ids)

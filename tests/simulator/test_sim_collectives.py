@@ -112,3 +112,47 @@ def test_machine_file_with_unknown_collective_exits_2_with_one_line(tmp_path, ca
     f.write_text("extends: ideal\nname: m\ncollectives: {global_sum: recursive-doubling}\n")
     assert main(["machine", str(f), "--json"]) == 0
     assert '"global_sum": "recursive-doubling"' in capsys.readouterr().out
+
+
+def _exchange_one_by_one(prog, nbytes) -> None:
+    """The all-to-all as the machine posts it, message by message: the oracle of exchange()."""
+    P = prog.P
+    incoming = [[] for _ in range(P)]
+    for k in range(1, P):
+        for s in range(P):
+            d = (s + k) % P
+            if nbytes[s, d] > 0:
+                incoming[d].append(prog.send(s, d, int(nbytes[s, d])))
+    for d in range(P):
+        prog.recv(d, incoming[d])
+
+
+@pytest.mark.parametrize("P", [1, 2, 3, 7, 16])
+@pytest.mark.parametrize("density", [0.0, 0.3, 1.0])
+def test_exchange_builds_the_message_by_message_program(P, density):
+    from sortfirst.simulator.collectives import exchange
+    from sortfirst.simulator.program import Program
+
+    rng = np.random.default_rng(P)
+    nbytes = rng.integers(1, 500, (P, P)) * (rng.random((P, P)) < density)
+    progs = []
+    for build in (exchange, _exchange_one_by_one):
+        prog = Program(P)
+        prog.begin("T_R", "x", "exchange")
+        prog.send(0, P - 1, 8) if P > 1 else None  # ids continue after earlier messages
+        build(prog, nbytes)
+        prog.end()
+        progs.append(prog)
+    a, b = progs
+    assert (a.actions, a.src, a.dst, a.nbytes, a.step_of) == (b.actions, b.src, b.dst, b.nbytes, b.step_of)
+
+
+def test_send_many_rejects_what_send_rejects():
+    from sortfirst.simulator.program import Program
+
+    prog = Program(3)
+    with pytest.raises(ValueError, match="two different nodes"):
+        prog.send_many(np.array([0, 1]), np.array([1, 1]), np.array([4, 4]))
+    with pytest.raises(ValueError, match="at least one byte"):
+        prog.send_many(np.array([0]), np.array([2]), np.array([0]))
+    assert prog.messages == 0

@@ -36,6 +36,9 @@ the same order, so images are bit-identical to the straightforward version):
     array passed to a helper that is inlined with branches, or rebound inside a loop, which cost
     more than the rendering itself. So the hot helpers take scalars or are written out, the
     scratch arrays are sized once for the fullest row (scratch_size) and never rebound;
+  - the per-row pass over the active triangles prefetches the tables of the triangle AHEAD
+    places on (prefetch.prefetch_row): their positions ascend with gaps, which the hardware
+    prefetcher does not follow, and the rows of a whole scanline's triangles outgrow L2;
   - threads take rows round-robin (render_rows_parallel): balanced whatever the image.
 """
 from __future__ import annotations
@@ -47,6 +50,7 @@ import numba as nb
 import numpy as np
 
 from sortfirst.algorithms.scene.raster import first_row, last_row
+from sortfirst.algorithms.render.prefetch import prefetch_row
 from sortfirst.algorithms.render.prep import (EXA, EXB, EYA, EYB, EYC, ESAB, ESAC, ESBC, SHI, SLO,
                                               SX, SY, S0, X0, Y0, ZHI, ZLO, ZX, ZY, Z0)
 
@@ -73,6 +77,7 @@ def _bracket(knots, s):
 PZROW, PZX, PSROW, PSX, PX0, PZLO, PZHI, PSLO, PSHI = range(9)
 NPC = 9
 CHUNK = 16  # samples per batch of expm1 calls
+AHEAD = 16  # the active triangle whose tables are prefetched, this many places ahead
 
 
 @nb.njit(cache=True)
@@ -248,6 +253,9 @@ def render_rows(lane, nlanes, ybp, row_lo, row_hi, r1, ord3, geo, edges, gid, in
         xmax_row = -1
         for k in range(nact):
             q = act_tri[k]
+            qn = act_tri[min(k + AHEAD, nact - 1)]
+            prefetch_row(edges, qn)
+            prefetch_row(geo, qn)
             xl, xr = _span(edges, q, yc)
             if not (xl == xl and xr == xr):
                 continue

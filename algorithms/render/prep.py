@@ -10,7 +10,8 @@ own range, which keeps nearly edge-on triangles (tiny projected area, huge gradi
 The prepared arrays are stored in y-bucket order (by first scanline, then by triangle), the order
 in which the scanline loop activates triangles, so that its per-row pass over the active triangles
 reads them nearly sequentially; they are computed in the triangles' own (mesh) order, each written
-to its position, so that the vertex reads stay in cache. Each triangle's edges are kept as
+to its position, so that the vertex reads stay in cache (the rows to be written and the vertices
+to be read a few triangles on are prefetched). Each triangle's edges are kept as
 (start, slope) in the canonical orientation of raster.edge_x_at, slopes divided out once: x at a
 scanline is then the same start + (y - ya) * slope that edge_x_at computes, bit for bit.
 """
@@ -20,6 +21,7 @@ from sortfirst.algorithms import jit_cache  # noqa: F401 (numba's cache folder, 
 import numba as nb
 import numpy as np
 
+from sortfirst.algorithms.render.prefetch import prefetch_row
 from sortfirst.algorithms.scene.raster import first_row, last_row
 
 # Columns of the per-triangle plane table `geo`.
@@ -28,6 +30,10 @@ NGEO = 12
 # Columns of the per-triangle edge table `edges` (vertices a, b, c sorted by y, ties by x).
 EXA, EYA, EXB, EYB, EYC, ESAC, ESAB, ESBC = range(8)
 NEDGE = 8
+# How far ahead _prepare_part prefetches: its writes go to y-bucket positions, scattered, and its
+# vertex reads follow the mesh's triangle order; both wait on the last-level cache otherwise.
+WRITE_AHEAD = 16
+READ_AHEAD = 8
 
 
 @nb.njit(cache=True, inline="always")
@@ -113,6 +119,18 @@ def _prepare_part(lo, hi, vx, vy, vz, vs, tris, bboxes, interior, sub, pos, r1_s
     # in the triangles' own order (mesh order: neighbours share vertices, reads stay in cache),
     # each written to its y-bucket position
     for q in range(lo, hi):
+        # ahead of use, the rows this loop will write (scattered) and the vertices it will read
+        pn = pos[min(q + WRITE_AHEAD, hi - 1)]
+        if pn >= 0:
+            prefetch_row(geo, pn)
+            prefetch_row(edges, pn)
+        tn = sub[min(q + READ_AHEAD, hi - 1)]
+        for c in range(3):
+            vn = tris[tn, c]
+            prefetch_row(vx, vn)
+            prefetch_row(vy, vn)
+            prefetch_row(vz, vn)
+            prefetch_row(vs, vn)
         p = pos[q]
         if p < 0:
             continue

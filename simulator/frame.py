@@ -32,6 +32,7 @@ from . import collectives
 from .engine import run
 from .pricing import (RENDER_OPS, WORD_BYTES, FrameProgram, FrameResult, compute_seconds, consecutive_phases,
                       exchange_bytes, render_seconds, sequential_seconds)
+from .node_tables import node_phase_tables, timeline_tables
 from .program import Program
 
 _compute_seconds, _render_seconds = compute_seconds, render_seconds
@@ -103,7 +104,7 @@ def simulate_frame(program: FrameProgram, machine: Machine, topology: Topology |
     res = run(prog, topo, machine.network.latency_s, machine.network.switch_delay_s, model, record)
     timeline = _timeline(prog, res)
     phase_names = list(PHASES) + (["T_gather"] if any(s.phase == "T_gather" for s in prog.steps) else [])
-    node_phases, node_busy, node_wait = per_node_phases(timeline, P, phase_names)
+    node_phases, node_busy, node_wait = _node_tables(prog, res, P, phase_names)
     render = node_phases["T_render"].to_numpy()
     return FrameResult(
         P=P, machine=machine.name,
@@ -118,12 +119,16 @@ def simulate_frame(program: FrameProgram, machine: Machine, topology: Topology |
 
 def per_node_phases(timeline: pd.DataFrame, P: int, phase_names: list[str]):
     """(P, phases) tables of step time, busy time and wait time per node and phase."""
-    g = timeline.groupby(["node", "phase"])
+    return timeline_tables(timeline, P, phase_names)
 
-    def table(col: str) -> pd.DataFrame:
-        return (g[col].sum().unstack(fill_value=0.0)
-                .reindex(index=range(P), columns=phase_names, fill_value=0.0))
-    return table("duration"), table("busy"), table("wait")
+
+def _node_tables(prog: Program, res, P: int, phase_names: list[str]):
+    """per_node_phases of the run, from its arrays (the timeline's rows in the same order)."""
+    node, step = np.nonzero(~np.isnan(res.step_start))
+    code = np.array([phase_names.index(s.phase) for s in prog.steps], dtype=np.int64)
+    start, end = res.step_start[node, step], res.step_end[node, step]
+    values = np.column_stack((end - start, res.step_busy[node, step], res.step_wait[node, step]))
+    return node_phase_tables(node, code[step], values, P, phase_names)
 
 
 def _timeline(prog: Program, res) -> pd.DataFrame:

@@ -14,8 +14,11 @@ processors of box b are indices[indptr[b]:indptr[b+1]] in ascending order.
 """
 from __future__ import annotations
 
+from sortfirst.algorithms import jit_cache  # noqa: F401 (numba's cache folder, set before any kernel)
+import numba as nb
 import numpy as np
 
+from sortfirst.algorithms.classify.tally import count_of, migration_matrix, sum_by
 from sortfirst.algorithms.workcounts import WorkLog
 
 # The default record of one migrating primitive (an indexed triangle): 3 int32 vertex indices into
@@ -31,60 +34,105 @@ def inverse_map(cuts: np.ndarray) -> np.ndarray:
     return np.repeat(np.arange(len(cuts) - 1, dtype=np.int32), np.diff(cuts))
 
 
-def _expand(start: np.ndarray, count: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Flatten ranges [start_b, start_b + count_b): (owner row b per item, value, indptr)."""
-    count = np.asarray(count, dtype=np.int64)
-    indptr = np.zeros(len(count) + 1, dtype=np.int64)
-    np.cumsum(count, out=indptr[1:])
-    row = np.repeat(np.arange(len(count), dtype=np.int64), count)
-    offset = np.arange(indptr[-1], dtype=np.int64) - indptr[:-1][row]
-    return row, np.asarray(start, dtype=np.int64)[row] + offset, indptr
+@nb.njit(cache=True)
+def _stripes_csr(boxes, imy, imx_r, q, lo_x, lo_y, hi_x, hi_y, indptr, indices, fill):
+    """One pass of the two-pass CSR build (count with fill=False, then write) of a jagged layout:
+    box b goes to k = q r + c for r in IMY[y0] .. IMY[y1], c in IMX^r[x0] .. IMX^r[x1], ascending.
+    A single row of imx_r serves every stripe (rectilinear). The box's x0, y0, x1, y1 are its
+    columns lo_x, lo_y, hi_x, hi_y."""
+    one = imx_r.shape[0] == 1
+    for b in range(boxes.shape[0]):
+        r0 = imy[boxes[b, lo_y]]
+        r1 = imy[boxes[b, hi_y]]
+        x0 = boxes[b, lo_x]
+        x1 = boxes[b, hi_x]
+        j = indptr[b]
+        for r in range(r0, r1 + 1):
+            t = 0 if one else r
+            c0 = imx_r[t, x0]
+            c1 = imx_r[t, x1]
+            if fill:
+                for c in range(c0, c1 + 1):
+                    indices[j] = q * r + c
+                    j += 1
+            else:
+                j += c1 - c0 + 1
+        if not fill:
+            indptr[b + 1] = j
+
+
+def _classify_stripes(boxes: np.ndarray, imy: np.ndarray, imx_r: np.ndarray, q: int,
+                      transposed: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """(indptr (B+1,) int64, indices int32) of boxes (B,4) [x0, y0, x1, y1] ([y0, x0, y1, x1]
+    if transposed) over the inverse maps imy (M,) and imx_r (rows, N)."""
+    b = _int_boxes(boxes)
+    imy = np.ascontiguousarray(imy, dtype=np.int64)
+    imx_r = np.ascontiguousarray(np.atleast_2d(imx_r), dtype=np.int64)
+    cols = (1, 0, 3, 2) if transposed else (0, 1, 2, 3)
+    B = b.shape[0]
+    indptr = np.zeros(B + 1, dtype=np.int64)
+    _stripes_csr(b, imy, imx_r, q, *cols, indptr, np.empty(0, np.int32), False)
+    indices = np.empty(int(indptr[-1]), dtype=np.int32)
+    _stripes_csr(b, imy, imx_r, q, *cols, indptr, indices, True)
+    return indptr, indices
+
+
+@nb.njit(cache=True)
+def _rows_csr(boxes, imy, indptr, indices, fill):
+    """The 1D form of _stripes_csr: box b goes to k in IMY[y0] .. IMY[y1]."""
+    for b in range(boxes.shape[0]):
+        r0 = imy[boxes[b, 1]]
+        r1 = imy[boxes[b, 3]]
+        if fill:
+            j = indptr[b]
+            for r in range(r0, r1 + 1):
+                indices[j] = r
+                j += 1
+        else:
+            indptr[b + 1] = indptr[b] + r1 - r0 + 1
+
+
+def _int_boxes(boxes: np.ndarray) -> np.ndarray:
+    b = np.ascontiguousarray(boxes)
+    return b if b.dtype.kind in "iu" else b.astype(np.int64)
 
 
 def classify_1d(boxes: np.ndarray, imy: np.ndarray):
     """(indptr, indices, lookups per box) of a horizontal 1D decomposition."""
-    b = np.asarray(boxes, dtype=np.int64)
-    r0, r1 = imy[b[:, 1]], imy[b[:, 3]]
-    _, k, indptr = _expand(r0, r1 - r0 + 1)
-    return indptr, k.astype(np.int32), np.full(len(b), 2, np.int64)
+    b = _int_boxes(boxes)
+    imy = np.ascontiguousarray(imy, dtype=np.int64)
+    indptr = np.zeros(b.shape[0] + 1, dtype=np.int64)
+    _rows_csr(b, imy, indptr, np.empty(0, np.int32), False)
+    indices = np.empty(int(indptr[-1]), dtype=np.int32)
+    _rows_csr(b, imy, indptr, indices, True)
+    return indptr, indices, np.full(b.shape[0], 2, np.int64)
 
 
 def classify_rectilinear(boxes: np.ndarray, imy: np.ndarray, imx: np.ndarray, q: int):
     """(indptr, indices, lookups per box) of a p x q rectilinear decomposition."""
-    b = np.asarray(boxes, dtype=np.int64)
-    r0, r1 = imy[b[:, 1]].astype(np.int64), imy[b[:, 3]].astype(np.int64)
-    c0, c1 = imx[b[:, 0]].astype(np.int64), imx[b[:, 2]].astype(np.int64)
-    wc = c1 - c0 + 1
-    row, t, indptr = _expand(np.zeros(len(b), np.int64), (r1 - r0 + 1) * wc)
-    k = q * (r0[row] + t // wc[row]) + c0[row] + t % wc[row]
-    return indptr, k.astype(np.int32), np.full(len(b), 4, np.int64)
+    indptr, indices = _classify_stripes(boxes, imy, np.asarray(imx)[None, :], q)
+    return indptr, indices, np.full(len(indptr) - 1, 4, np.int64)
 
 
-def classify_jagged(boxes: np.ndarray, imy: np.ndarray, imx_r: np.ndarray, q: int):
-    """(indptr, indices, lookups per box) of a jagged decomposition; imx_r (p, W) holds IMX^r."""
-    b = np.asarray(boxes, dtype=np.int64)
-    r0, r1 = imy[b[:, 1]].astype(np.int64), imy[b[:, 3]].astype(np.int64)
-    h = r1 - r0 + 1
-    box_of, r, _ = _expand(r0, h)                      # one item per (box, stripe) pair
-    c0 = imx_r[r, b[box_of, 0]].astype(np.int64)
-    c1 = imx_r[r, b[box_of, 2]].astype(np.int64)
-    pair_of, c, pair_ptr = _expand(c0, c1 - c0 + 1)
-    k = q * r[pair_of] + c
-    per_box = np.bincount(box_of, weights=np.diff(pair_ptr), minlength=len(b)).astype(np.int64)
-    indptr = np.zeros(len(b) + 1, dtype=np.int64)
-    np.cumsum(per_box, out=indptr[1:])
-    return indptr, k.astype(np.int32), 2 * h + 2
+def classify_jagged(boxes: np.ndarray, imy: np.ndarray, imx_r: np.ndarray, q: int,
+                    transposed: bool = False):
+    """(indptr, indices, lookups per box) of a jagged decomposition; imx_r (p, W) holds IMX^r.
+    `transposed`: boxes are given as [y0, x0, y1, x1] (the layout cuts x first)."""
+    indptr, indices = _classify_stripes(boxes, imy, imx_r, q, transposed)
+    b = np.asarray(boxes)
+    y0, y1 = (b[:, 0], b[:, 2]) if transposed else (b[:, 1], b[:, 3])
+    imy = np.asarray(imy, dtype=np.int64)
+    return indptr, indices, 2 * (imy[y1] - imy[y0] + 1) + 2
 
 
 def loads_of(indices: np.ndarray, P: int) -> np.ndarray:
     """(P,) int64 boxes sent to each processor."""
-    return np.bincount(np.asarray(indices, dtype=np.int64), minlength=P).astype(np.int64)
+    return count_of(indices, P)
 
 
 def migration(home: np.ndarray, indptr: np.ndarray, indices: np.ndarray, P: int) -> np.ndarray:
     """(P, P) primitives from each box's home (row) to each destination (column)."""
-    src = np.repeat(np.asarray(home, dtype=np.int64), np.diff(indptr))
-    return np.bincount(src * P + indices, minlength=P * P).reshape(P, P).astype(np.int64)
+    return migration_matrix(home, indptr, indices, P)
 
 
 def redistribution_steps(work: WorkLog, home: np.ndarray, indptr: np.ndarray, indices: np.ndarray,
@@ -92,8 +140,8 @@ def redistribution_steps(work: WorkLog, home: np.ndarray, indptr: np.ndarray, in
     """T_R: each processor classifies its home boxes (table lookups) and copies each primitive into
     the send buffer of every destination (local one included); then the all-to-all migration."""
     P = work.P
-    h = np.asarray(home, dtype=np.int64)
-    per = lambda v: np.bincount(h, weights=v, minlength=P).astype(np.int64)  # noqa: E731
+    items = migration(home, indptr, indices, P)
+    # a box's copies all leave from its home: the row sums are the buffer copies per processor
     work.compute("T_R", "inverse-mapping classification",
-                 table_lookup=per(lookups), buffer_copy=per(np.diff(indptr)))
-    work.exchange("T_R", migration(home, indptr, indices, P), item_bytes, "primitive migration")
+                 table_lookup=sum_by(home, lookups, P), buffer_copy=items.sum(axis=1))
+    work.exchange("T_R", items, item_bytes, "primitive migration")

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from sortfirst.algorithms.classify.inverse import PRIMITIVE_BYTES, migration  # the record size all twelve share
+from sortfirst.algorithms.classify.tally import count_of, sum_by
 from sortfirst.algorithms.workcounts import WorkLog
 
 
@@ -26,7 +27,7 @@ def paint_rects(rects: np.ndarray, width: int, height: int) -> np.ndarray:
 
 
 def loads_from_csr(indices: np.ndarray, P: int) -> np.ndarray:
-    return np.bincount(np.asarray(indices, dtype=np.int64), minlength=P).astype(np.int64)
+    return count_of(indices, P)
 
 
 def csr_from_pairs(box: np.ndarray, proc: np.ndarray, B: int) -> tuple[np.ndarray, np.ndarray]:
@@ -38,7 +39,7 @@ def csr_from_pairs(box: np.ndarray, proc: np.ndarray, B: int) -> tuple[np.ndarra
 
 
 def per_processor(per_box: np.ndarray, home: np.ndarray, P: int) -> np.ndarray:
-    return np.bincount(np.asarray(home, dtype=np.int64), weights=per_box, minlength=P).astype(np.int64)
+    return sum_by(home, per_box, P)
 
 
 def redistribution_steps(work: WorkLog, home: np.ndarray, indptr: np.ndarray, indices: np.ndarray,
@@ -46,8 +47,8 @@ def redistribution_steps(work: WorkLog, home: np.ndarray, indptr: np.ndarray, in
                          item_bytes: int = PRIMITIVE_BYTES) -> None:
     """T_R: the classification compute (op per box, at the box's home) and the migration."""
     P = work.P
-    Rb = np.diff(indptr)
+    items = migration(home, indptr, indices, P)
+    # a box's copies all leave from its home: the row sums are the buffer copies per processor
     work.compute("T_R", label, **{op: per_processor(per_box_ops, home, P),
-                                  "buffer_copy": per_processor(Rb, home, P)})
-    work.exchange("T_R", migration(home, indptr, indices, P), item_bytes,
-                  label="primitive migration")
+                                  "buffer_copy": items.sum(axis=1)})
+    work.exchange("T_R", items, item_bytes, label="primitive migration")

@@ -32,8 +32,7 @@ def finish_jagged(ctx: WorkloadContext, P: int, name: str, n: int | None, outer_
     W, H = ctx.width, ctx.height
     im_outer = inverse_map(outer_px)
     im_inner = np.stack([inverse_map(inner_px[r]) for r in range(p)])  # p small arrays
-    boxes = ctx.boxes[:, [1, 0, 3, 2]] if transposed else ctx.boxes
-    indptr, indices, lookups = classify_jagged(boxes, im_outer, im_inner, q)
+    indptr, indices, lookups = classify_jagged(ctx.boxes, im_outer, im_inner, q, transposed)
     redistribution_steps(work, home, indptr, indices, lookups, item_bytes)
     owner = jagged_owner(im_outer, im_inner, q)
     rects = jagged_rects(outer_px, inner_px)

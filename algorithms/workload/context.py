@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from sortfirst.algorithms.classify.tally import sum_by
 from sortfirst.algorithms.partition.coarse_mesh import CoarseMesh
 from sortfirst.algorithms.workload.model import Arrays1D, WorkloadModel, rows_arrays, rows_fill_increments, stripe_cols_arrays
 from sortfirst.algorithms.workload.model import cols_arrays
@@ -47,25 +48,37 @@ class WorkloadContext:
             self._cache[key] = make()
         return self._cache[key]
 
+    def cached(self, key, make):
+        """make() once per key for this context: what every algorithm and P of the workload would
+        otherwise recompute (a caller's key names its module, e.g. ("gpd.graph", n))."""
+        return self._cached(key, make)
+
     # ---- initial distribution -------------------------------------------------------------
     def home_for(self, P: int, distribution: str = "block", seed: int = 0) -> np.ndarray:
         """(B,) int32 initial processor of each box for P processors.
 
         block: processor k holds triangles [k T/P, (k+1) T/P) of the full list of T triangles;
         random: the same equal blocks of a seeded random permutation of the full list.
+        Computed once per (P, distribution, seed) and shared, so the array is read-only.
         """
         if self.home is not None:
             if self.B and int(self.home.max()) >= P:
                 raise ValueError(f"the given home assignment uses processors >= P={P}")
             return self.home
+        if distribution not in ("block", "random"):
+            raise ValueError(f"distribution must be block or random, not {distribution!r}")
+        return self._cached(("home", int(P), distribution, seed if distribution == "random" else None),
+                            lambda: self._home(P, distribution, seed))
+
+    def _home(self, P: int, distribution: str, seed: int) -> np.ndarray:
         T = max(self.total, 1)
         if distribution == "block":
             pos = self.source
-        elif distribution == "random":
-            pos = np.random.default_rng(seed).permutation(T)[self.source]
         else:
-            raise ValueError(f"distribution must be block or random, not {distribution!r}")
-        return ((pos * P) // T).astype(np.int32)
+            pos = np.random.default_rng(seed).permutation(T)[self.source]
+        home = ((pos * P) // T).astype(np.int32)
+        home.setflags(write=False)
+        return home
 
     # ---- arrays ------------------------------------------------------------------------------
     def mesh(self, n: int) -> CoarseMesh:
@@ -105,8 +118,7 @@ class WorkloadContext:
     # ---- per-processor work of the local fill ------------------------------------------------
     def per_processor(self, per_box: np.ndarray, home: np.ndarray, P: int) -> np.ndarray:
         """(P,) int64 sums of a per-box count over each processor's home boxes."""
-        return np.bincount(home, weights=per_box, minlength=P).astype(np.int64) if self.B \
-            else np.zeros(P, np.int64)
+        return sum_by(home, per_box, P) if self.B else np.zeros(P, np.int64)
 
     def fill_work(self, arrays: str, P: int, home: np.ndarray, n: int | None = None) -> dict:
         """Local fill work of one array family: {array_inc: (P,), psum_add: int, words: int}.

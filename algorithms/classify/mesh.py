@@ -44,13 +44,16 @@ def _run_ends(cell_owner):
 
 
 @nb.njit(cache=True)
-def _distinct_owners(cell_boxes, cell_owner, nxt, P, indptr, indices, fill):
-    """One pass of the two-pass CSR build: count (fill=False) or write (fill=True) owners per box.
-    Owners are met in the same order as a cell-by-cell scan (skipped cells repeat an owner)."""
+def _distinct_owners(cell_boxes, cell_owner, nxt, P, indptr, indices, cells, fill):
+    """One pass of the two-pass CSR build: count (fill=False; also the cells of each box) or write
+    (fill=True) owners per box. Owners are met in the same order as a cell-by-cell scan (skipped
+    cells repeat an owner)."""
     n_boxes = cell_boxes.shape[0]
     stamp = np.full(P, -1, dtype=np.int64)  # stamp[p] == b: p already listed for box b
     for b in range(n_boxes):
         c0, r0, c1, r1 = cell_boxes[b, 0], cell_boxes[b, 1], cell_boxes[b, 2], cell_boxes[b, 3]
+        if not fill:
+            cells[b] = (np.int64(c1) - c0 + 1) * (np.int64(r1) - r0 + 1)
         start = indptr[b]
         k = 0
         for r in range(r0, r1 + 1):
@@ -73,27 +76,31 @@ def classify_cells(cell_boxes: np.ndarray, cell_owner: np.ndarray, P: int
 
     Returns (indptr (B+1,) int64, indices int32, cells (B,) int64 = cells tallied per box).
     """
-    cb = np.ascontiguousarray(cell_boxes, dtype=np.int64)
+    cb = np.ascontiguousarray(cell_boxes)
+    if cb.dtype.kind not in "iu":
+        cb = cb.astype(np.int64)
+    cb = cb.reshape(-1, 4)
     owner = np.ascontiguousarray(cell_owner, dtype=np.int64)
     if owner.size and (owner.min() < 0 or owner.max() >= P):
         raise ValueError("cell owner labels must lie in 0..P-1")
     B = cb.shape[0]
     indptr = np.zeros(B + 1, dtype=np.int64)
-    indices = np.empty(0, dtype=np.int64)
+    cells = np.empty(B, dtype=np.int64)
     nxt = _run_ends(owner)
-    _distinct_owners(cb, owner, nxt, P, indptr, indices, False)
-    indices = np.empty(int(indptr[-1]), dtype=np.int64)
-    _distinct_owners(cb, owner, nxt, P, indptr, indices, True)
-    cells = (cb[:, 2] - cb[:, 0] + 1) * (cb[:, 3] - cb[:, 1] + 1)
-    return indptr, indices.astype(np.int32), cells
+    _distinct_owners(cb, owner, nxt, P, indptr, np.empty(0, np.int32), cells, False)
+    indices = np.empty(int(indptr[-1]), dtype=np.int32)  # owners < P, which is far below 2**31
+    _distinct_owners(cb, owner, nxt, P, indptr, indices, cells, True)
+    return indptr, indices, cells
 
 
-def classify_mesh(boxes: np.ndarray, mesh: CoarseMesh, cell_owner: np.ndarray, P: int
-                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def classify_mesh(boxes: np.ndarray, mesh: CoarseMesh, cell_owner: np.ndarray, P: int,
+                  cell_boxes: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Classify pixel boxes (B,4) [xmin,ymin,xmax,ymax] against the owner-marked n x n mesh.
 
-    `cell_owner` is (n, n) [row, col]. Returns (indptr, indices, cells per box) as classify_cells.
+    `cell_owner` is (n, n) [row, col]; `cell_boxes`: mesh.cell_boxes(boxes) if the caller holds
+    them already (WorkloadContext.cell_boxes). Returns (indptr, indices, cells per box) as
+    classify_cells.
     """
     if cell_owner.shape != (mesh.n, mesh.n):
         raise ValueError(f"cell_owner shape {cell_owner.shape} != ({mesh.n}, {mesh.n})")
-    return classify_cells(mesh.cell_boxes(boxes), cell_owner, P)
+    return classify_cells(mesh.cell_boxes(boxes) if cell_boxes is None else cell_boxes, cell_owner, P)

@@ -1,4 +1,4 @@
-"""Per-processor tallies over a classification, in one pass each (numba).
+"""Per-processor tallies over a classification, in one pass each, and a counting sort (numba).
 
 Every decomposition ends with the same counting over its B boxes (millions): the work at each
 box's home processor, the (P, P) migration matrix and the loads. numpy's bincount needs a copy of
@@ -80,3 +80,33 @@ def migration_matrix(home: np.ndarray, indptr: np.ndarray, indices: np.ndarray, 
     out = np.zeros(P * P, np.int64)
     _migration(home, indptr, indices, P, out)
     return out.reshape(P, P)
+
+
+@nb.njit(cache=True)
+def _stable_by(keys, n_keys, order):
+    """The stable counting-sort permutation of `order` by keys[order] (keys in 0..n_keys-1)."""
+    start = np.zeros(n_keys + 1, np.int64)
+    for t in range(order.shape[0]):
+        start[keys[order[t]] + 1] += 1
+    for k in range(n_keys):
+        start[k + 1] += start[k]
+    out = np.empty_like(order)
+    for t in range(order.shape[0]):
+        k = keys[order[t]]
+        out[start[k]] = order[t]
+        start[k] += 1
+    return out
+
+
+def sort_pairs(first: np.ndarray, second: np.ndarray) -> np.ndarray:
+    """np.lexsort((second, first)) for non-negative integer keys: the stable order by first, then
+    second (two stable counting sorts, O(N + max key))."""
+    first = np.asarray(first, dtype=np.int64)
+    second = np.asarray(second, dtype=np.int64)
+    order = np.arange(len(first), dtype=np.int64)
+    if not len(order):
+        return order
+    if int(first.min()) < 0 or int(second.min()) < 0:
+        return np.lexsort((second, first))
+    order = _stable_by(second, int(second.max()) + 1, order)
+    return _stable_by(first, int(first.max()) + 1, order)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from sortfirst.algorithms.classify.inverse import PRIMITIVE_BYTES, migration  # the record size all twelve share
-from sortfirst.algorithms.classify.tally import count_of, sum_by
+from sortfirst.algorithms.classify.tally import count_of, sort_pairs, sum_by
 from sortfirst.algorithms.workcounts import WorkLog
 
 
@@ -32,9 +32,9 @@ def loads_from_csr(indices: np.ndarray, P: int) -> np.ndarray:
 
 def csr_from_pairs(box: np.ndarray, proc: np.ndarray, B: int) -> tuple[np.ndarray, np.ndarray]:
     """CSR (indptr, indices ascending per box) from (box, processor) pairs without duplicates."""
-    order = np.lexsort((proc, box))
+    order = sort_pairs(box, proc)
     indptr = np.zeros(B + 1, dtype=np.int64)
-    np.cumsum(np.bincount(box, minlength=B), out=indptr[1:])
+    np.cumsum(count_of(box, B), out=indptr[1:])
     return indptr, np.asarray(proc)[order].astype(np.int32)
 
 

@@ -15,24 +15,44 @@ import ctypes
 import os
 import sys
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
 from sortfirst.algorithms.catalog import default_mesh
 from sortfirst.algorithms.classify.mesh import classify_mesh
+from sortfirst.algorithms.classify.tally import sum_by
 from sortfirst.algorithms.decompose.common_2d import PRIMITIVE_BYTES, loads_from_csr, redistribution_steps
 from sortfirst.algorithms.decompose.result import Decomposition
 from sortfirst.algorithms.partition.cell_graph import edge_values, edge_weights, grid_adjacency, integer_weights
 from sortfirst.algorithms.workcounts import WorkLog
 
 
-def metis_partition(vertex: np.ndarray, edges: np.ndarray, n: int, P: int, seed: int = 0) -> np.ndarray:
-    """(n, n) int32 part of each cell; edges are the weights of grid_adjacency(n)'s entries."""
+@dataclass(frozen=True)
+class MeshGraph:
+    """The METIS input of one mesh (the same for every P): CSR adjacency and integer weights."""
+    xadj: np.ndarray
+    adjncy: np.ndarray
+    vweights: np.ndarray
+    eweights: np.ndarray
+
+
+def mesh_graph(vertex: np.ndarray, edges: np.ndarray, n: int) -> MeshGraph:
+    """The graph metis_partition hands to METIS; edges are the weights of grid_adjacency(n)'s entries."""
+    xadj, adjncy, _ = grid_adjacency(n)
+    vw, ew, _ = integer_weights(vertex, edges)
+    return MeshGraph(xadj, adjncy, vw, ew)
+
+
+def metis_partition(vertex: np.ndarray, edges: np.ndarray, n: int, P: int, seed: int = 0,
+                    graph: MeshGraph | None = None) -> np.ndarray:
+    """(n, n) int32 part of each cell; edges are the weights of grid_adjacency(n)'s entries
+    (`graph`: mesh_graph(vertex, edges, n) if the caller holds it already)."""
     import pymetis
     if P == 1:
         return np.zeros((n, n), dtype=np.int32)
-    xadj, adjncy, _ = grid_adjacency(n)
-    vw, ew, _ = integer_weights(vertex, edges)
+    g = mesh_graph(vertex, edges, n) if graph is None else graph
+    xadj, adjncy, vw, ew = g.xadj, g.adjncy, g.vweights, g.eweights
     opts = pymetis.Options(seed=int(seed))
     with _c_stdout_to_stderr():
         _, parts = pymetis.part_graph(P, adjacency=pymetis.CSRAdjacency(xadj, adjncy), vweights=vw,
@@ -55,22 +75,28 @@ def _c_stdout_to_stderr():
         os.close(saved)
 
 
+def _graph(ctx, n: int):
+    """Edge weights, their adjncy-ordered values and the METIS graph of mesh n (P-independent)."""
+    ew = edge_weights(ctx.cell_boxes(n), n)
+    edges = edge_values(ew, n)
+    return ew, edges, mesh_graph(ctx.iah(n).weights, edges, n)
+
+
 def gpd(ctx, P: int, mesh: int | None = None, seed: int = 0, **options) -> Decomposition:
     n = int(mesh) if mesh is not None else default_mesh(ctx.width, ctx.height)
     t0 = time.perf_counter()
     home = ctx.home_for(P, options.get("distribution", "block"), seed)
     m = ctx.mesh(n)
     iah = ctx.iah(n)
-    ew = edge_weights(ctx.cell_boxes(n), n)
-    edges = edge_values(ew, n)
-    cell_owner = metis_partition(iah.weights, edges, n, P, seed)
+    ew, edges, graph = ctx.cached(("gpd.graph", n), lambda: _graph(ctx, n))
+    cell_owner = metis_partition(iah.weights, edges, n, P, seed, graph)
     seconds = time.perf_counter() - t0
-    indptr, indices, cells = classify_mesh(ctx.boxes, m, cell_owner, P)
+    indptr, indices, cells = classify_mesh(ctx.boxes, m, cell_owner, P, ctx.cell_boxes(n))
     work = WorkLog(P)
     fw = ctx.fill_work("iah", P, home, n)
     n_edges = 2 * n * (n - 1)
     work.compute("T_WL", "IAH tally + edge-weight tally + SAT",
-                 array_inc=fw["array_inc"] + np.bincount(home, weights=ew.tallies, minlength=P).astype(np.int64),
+                 array_inc=fw["array_inc"] + sum_by(home, ew.tallies, P),
                  psum_add=fw["psum_add"] + 2 * n_edges)
     work.global_sum("T_GS", fw["words"] + n_edges, label="IAH mesh + edge weights")
     logP = int(np.ceil(np.log2(P))) if P > 1 else 0

@@ -13,6 +13,7 @@ only (the search steps of the groups it belongs to), and the P part boundaries a
 """
 from __future__ import annotations
 
+import functools
 import time
 
 import numpy as np
@@ -28,10 +29,18 @@ from sortfirst.algorithms.workcounts import WorkLog
 from sortfirst.algorithms.decompose.stripes import array_steps
 
 
+@functools.lru_cache(maxsize=8)
+def _chain(n: int) -> np.ndarray:
+    """hilbert_chain(n), shared by every scene and P (read-only)."""
+    chain = hilbert_chain(n)
+    chain.setflags(write=False)
+    return chain
+
+
 def chain_partition(weights: np.ndarray, P: int, method: str = "rb") -> tuple[np.ndarray, ccp.CCPResult, np.ndarray]:
     """(n, n) cell weights -> (cell owner (n, n) int32, CCP result, Hilbert chain of flat cells)."""
     n = weights.shape[0]
-    chain = hilbert_chain(n)
+    chain = _chain(n)
     w = np.ascontiguousarray(weights, dtype=np.float64).ravel()[chain]
     c = np.cumsum(w)
     F = c
@@ -68,7 +77,7 @@ def hcd(ctx, P: int, mesh: int | None = None, seed: int = 0, **options) -> Decom
     iah = ctx.iah(n)
     cell_owner, res, _ = chain_partition(iah.weights, P, method)
     seconds = time.perf_counter() - t0
-    indptr, indices, cells = classify_mesh(ctx.boxes, m, cell_owner, P)
+    indptr, indices, cells = classify_mesh(ctx.boxes, m, cell_owner, P, ctx.cell_boxes(n))
     work = WorkLog(P)
     array_steps(work, ctx.fill_work("iah", P, home, n), "IAH tally + SAT")
     if method == "rb":

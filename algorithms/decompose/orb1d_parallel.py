@@ -44,6 +44,7 @@ import numba as nb
 import numpy as np
 
 from sortfirst.algorithms.classify.rectangle import OrbTreeBuilder
+from sortfirst.algorithms.classify.tally import sort_pairs
 from sortfirst.algorithms.decompose.orb1d import (OrbResult, OrbSplit, choose_axis, cut_from_arrays, cut_from_terms,
                     split_rect)
 from sortfirst.algorithms.partition.orb_cut import search_steps
@@ -92,12 +93,93 @@ class ParallelOrb:
 
 
 def _tally(P: int, W: int, H: int, procs: np.ndarray, boxes: np.ndarray, sign: int) -> np.ndarray:
-    """(P, 2W + 2H) tallies of the given copies: XS | XE | YS | YE."""
+    """(P, 2W + 2H) tallies of the given copies: XS | XE | YS | YE (the array_inc calibration
+    kernel and the MPI run; orb1d_parallel itself updates in place, _tally_into / _level)."""
     L = 2 * W + 2 * H
     b = boxes
     flat = np.concatenate([procs * L + b[:, 0], procs * L + W + b[:, 2],
                            procs * L + 2 * W + b[:, 1], procs * L + 2 * W + H + b[:, 3]])
     return sign * np.bincount(flat, minlength=P * L).reshape(P, L).astype(np.int64)
+
+
+@nb.njit(cache=True)
+def _tally_into(A, procs, idx, bx, W, H, sign):
+    """A[procs[t]] += sign at XS[x0], XE[x1], YS[y0], YE[y1] of box idx[t], for every t."""
+    for t in range(idx.shape[0]):
+        p = procs[t]
+        b = idx[t]
+        A[p, bx[b, 0]] += sign
+        A[p, W + bx[b, 2]] += sign
+        A[p, 2 * W + bx[b, 1]] += sign
+        A[p, 2 * W + H + bx[b, 3]] += sign
+
+
+@nb.njit(cache=True)
+def _level(bx, hold_b, hold_p, axis_p, cut_p, is_low, partner, A, update, W, H,
+           exchanged, dropped, received, held, flag):
+    """Step 3 and 4 of a level for every held copy t: test it against the two halves of its
+    holder's group (flag[t]: 1 keep, 2 send to the partner, 3 both), count the exchange and,
+    if `update`, apply the incremental tally update to A. Returns (copies kept, copies sent)."""
+    n_keep = 0
+    n_send = 0
+    for t in range(hold_b.shape[0]):
+        p = hold_p[t]
+        a = axis_p[p]
+        if a < 0:  # a group that does not split keeps everything
+            flag[t] = 1
+            n_keep += 1
+            continue
+        b = hold_b[t]
+        held[p] += 1
+        c = cut_p[p]
+        meets_low = bx[b, a] <= c
+        meets_high = bx[b, a + 2] > c
+        if is_low[p]:
+            send, keep = meets_high, meets_low
+        else:
+            send, keep = meets_low, meets_high
+        f = 0
+        if keep:
+            f = 1
+            n_keep += 1
+        else:
+            dropped[p] += 1
+            if update:
+                A[p, bx[b, 0]] -= 1
+                A[p, W + bx[b, 2]] -= 1
+                A[p, 2 * W + bx[b, 1]] -= 1
+                A[p, 2 * W + H + bx[b, 3]] -= 1
+        if send:
+            f += 2
+            n_send += 1
+            d = partner[p]
+            exchanged[p, d] += 1
+            received[d] += 1
+            if update:
+                A[d, bx[b, 0]] += 1
+                A[d, W + bx[b, 2]] += 1
+                A[d, 2 * W + bx[b, 1]] += 1
+                A[d, 2 * W + H + bx[b, 3]] += 1
+        flag[t] = f
+    return n_keep, n_send
+
+
+@nb.njit(cache=True)
+def _compact(hold_b, hold_p, flag, partner, n_keep, new_b, new_p):
+    """The copies held after the exchange: the kept ones in order, then the sent ones (now held
+    by the partner) in order."""
+    i = 0
+    j = n_keep
+    for t in range(hold_b.shape[0]):
+        f = flag[t]
+        if f & 1:
+            new_b[i] = hold_b[t]
+            new_p[i] = hold_p[t]
+            i += 1
+        if f & 2:
+            new_b[j] = hold_b[t]
+            new_p[j] = partner[hold_p[t]]
+            j += 1
 
 
 @nb.njit(cache=True)
@@ -154,7 +236,7 @@ def orb1d_parallel(boxes: np.ndarray, home: np.ndarray, width: int, height: int,
                    keep_arrays: bool = False, model: WorkloadModel | None = None) -> ParallelOrb:
     """Run ORB-1D distributed from the initial distribution `home` (B,) of boxes (B,4) under
     `model` (default: bb-count)."""
-    bx = np.asarray(boxes, dtype=np.int64)
+    bx = np.ascontiguousarray(boxes, dtype=np.int64)
     W, H = width, height
     hold_b = np.arange(len(bx), dtype=np.int64)
     hold_p = np.asarray(home, dtype=np.int64).copy()
@@ -164,7 +246,8 @@ def orb1d_parallel(boxes: np.ndarray, home: np.ndarray, width: int, height: int,
         M = max(W, H) + 1
         coeffs = model.coeffs()
     else:
-        A = _tally(P, W, H, hold_p, bx[hold_b], +1)
+        A = np.zeros((P, 2 * W + 2 * H), np.int64)
+        _tally_into(A, hold_p, hold_b, bx, W, H, 1)
     tb = OrbTreeBuilder()
     rects = np.tile(np.array([0, 0, -1, -1], dtype=np.int64), (P, 1))
     splits: list[OrbSplit] = []
@@ -220,36 +303,27 @@ def orb1d_parallel(boxes: np.ndarray, home: np.ndarray, width: int, height: int,
         if not split_groups:
             break
         # classify every held copy against the two halves of its holder's group
-        ax = axis_p[hold_p]
-        active = ax >= 0
-        cb = bx[hold_b]
-        lo_end = np.where(ax == 0, cb[:, 0], cb[:, 1])
-        hi_end = np.where(ax == 0, cb[:, 2], cb[:, 3])
-        c = cut_p[hold_p]
-        meets_low = lo_end <= c
-        meets_high = hi_end > c
-        low_side = is_low[hold_p]
-        send = active & np.where(low_side, meets_high, meets_low)
-        keep = ~active | np.where(low_side, meets_low, meets_high)
-        dst = partner[hold_p[send]]
-        exchanged = np.bincount(hold_p[send] * P + dst, minlength=P * P).reshape(P, P)
-        dropped = np.bincount(hold_p[~keep], minlength=P)
-        received = np.bincount(dst, minlength=P)
-        held = np.bincount(hold_p[active], minlength=P)
+        exchanged = np.zeros((P, P), np.int64)
+        dropped = np.zeros(P, np.int64)
+        received = np.zeros(P, np.int64)
+        held = np.zeros(P, np.int64)
+        flag = np.empty(len(hold_b), np.uint8)
+        # count model: incremental array update, -1 for each dropped copy, +1 for each received one
+        n_keep, n_send = _level(bx, hold_b, hold_p, axis_p, cut_p, is_low, partner,
+                                A if not weighted else np.zeros((1, 1), np.int64), not weighted, W, H,
+                                exchanged, dropped, received, held, flag)
         levels.append(Level(exchanged, dropped, received, 2 * held, held, split_groups))
-        if not weighted:
-            # incremental array update: -1 for each dropped copy, +1 for each received copy
-            A += _tally(P, W, H, hold_p[~keep], cb[~keep], -1)
-            A += _tally(P, W, H, dst, cb[send], +1)
-        hold_b = np.concatenate([hold_b[keep], hold_b[send]])
-        hold_p = np.concatenate([hold_p[keep], dst])
+        new_b = np.empty(n_keep + n_send, np.int64)
+        new_p = np.empty(n_keep + n_send, np.int64)
+        _compact(hold_b, hold_p, flag, partner, n_keep, new_b, new_p)
+        hold_b, hold_p = new_b, new_p
         groups = nxt
     gather = None
     move = leaf_owner[hold_p] != hold_p
     if move.any():  # the region's owner needs every copy its group holds (disjoint within a group)
         gather = np.bincount(hold_p[move] * P + leaf_owner[hold_p[move]], minlength=P * P).reshape(P, P)
         hold_p = leaf_owner[hold_p]
-    order = np.lexsort((hold_b, hold_p))
+    order = sort_pairs(hold_p, hold_b)
     return ParallelOrb(OrbResult(tb.finish(), rects, splits), levels, hold_b[order], hold_p[order],
                        saved, builds, weighted, gather)
 

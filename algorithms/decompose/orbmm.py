@@ -42,7 +42,7 @@ def _orbmm(name: str, ctx, P: int, mesh: int | None, seed: int, quad: bool, opti
     res = mm_bisect(nodes, m, P)
     cell_owner = res.node_owner[nodes.node_of_cell].astype(np.int32)
     seconds = time.perf_counter() - t0
-    indptr, indices, cells = classify_mesh(ctx.boxes, m, cell_owner, P)
+    indptr, indices, cells = classify_mesh(ctx.boxes, m, cell_owner, P, ctx.cell_boxes(n))
     work = WorkLog(P)
     array_steps(work, ctx.fill_work("iah", P, home, n), "IAH tally + SAT")
     work.compute("T_S", f"{name} nodes + medians-of-medians bisections (replicated)",

@@ -44,30 +44,34 @@ def _run_ends(cell_owner):
 
 
 @nb.njit(cache=True)
-def _distinct_owners(cell_boxes, cell_owner, nxt, P, indptr, indices, cells, fill):
-    """One pass of the two-pass CSR build: count (fill=False; also the cells of each box) or write
-    (fill=True) owners per box. Owners are met in the same order as a cell-by-cell scan (skipped
-    cells repeat an owner)."""
+def _distinct_owners(cell_boxes, cell_owner, nxt, P, indptr, cells, capacity):
+    """The CSR rows of all boxes in one pass: the owners of each box, ascending, each once, and
+    the cells of each box. Owners are met in the same order as a cell-by-cell scan (skipped cells
+    repeat an owner). The output buffer starts at `capacity` entries and doubles when full;
+    returns it cut to indptr[-1]."""
     n_boxes = cell_boxes.shape[0]
+    buf = np.empty(max(capacity, P), dtype=np.int32)
     stamp = np.full(P, -1, dtype=np.int64)  # stamp[p] == b: p already listed for box b
+    end = 0
     for b in range(n_boxes):
         c0, r0, c1, r1 = cell_boxes[b, 0], cell_boxes[b, 1], cell_boxes[b, 2], cell_boxes[b, 3]
-        if not fill:
-            cells[b] = (np.int64(c1) - c0 + 1) * (np.int64(r1) - r0 + 1)
-        start = indptr[b]
-        k = 0
+        cells[b] = (np.int64(c1) - c0 + 1) * (np.int64(r1) - r0 + 1)
+        start = end
         for r in range(r0, r1 + 1):
             c = c0
             while c <= c1:
                 p = cell_owner[r, c]
                 if stamp[p] != b:
                     stamp[p] = b
-                    if fill:
-                        insert_ascending(indices, start, start + k, p)
-                    k += 1
+                    if end == buf.shape[0]:
+                        grown = np.empty(2 * buf.shape[0], dtype=np.int32)
+                        grown[:end] = buf[:end]
+                        buf = grown
+                    insert_ascending(buf, start, end, p)
+                    end += 1
                 c = nxt[r, c]
-        if not fill:
-            indptr[b + 1] = indptr[b] + k
+        indptr[b + 1] = end
+    return buf[:end]
 
 
 def classify_cells(cell_boxes: np.ndarray, cell_owner: np.ndarray, P: int
@@ -87,9 +91,8 @@ def classify_cells(cell_boxes: np.ndarray, cell_owner: np.ndarray, P: int
     indptr = np.zeros(B + 1, dtype=np.int64)
     cells = np.empty(B, dtype=np.int64)
     nxt = _run_ends(owner)
-    _distinct_owners(cb, owner, nxt, P, indptr, np.empty(0, np.int32), cells, False)
-    indices = np.empty(int(indptr[-1]), dtype=np.int32)  # owners < P, which is far below 2**31
-    _distinct_owners(cb, owner, nxt, P, indptr, indices, cells, True)
+    # most boxes meet one or two regions: 2 B + P entries rarely need to grow
+    indices = _distinct_owners(cb, owner, nxt, P, indptr, cells, 2 * B + P).copy()
     return indptr, indices, cells
 
 

@@ -174,9 +174,11 @@ class Exact2D:
         return aT * t + aS * s + aP * p
 
 
-def build_exact_2d(boxes: np.ndarray, mesh: CoarseMesh, weighted: bool) -> Exact2D:
+def build_exact_2d(boxes: np.ndarray, mesh: CoarseMesh, weighted: bool,
+                   cell_boxes: np.ndarray | None = None) -> Exact2D:
+    """`cell_boxes`: mesh.cell_boxes(boxes), if the caller holds them already."""
     n = mesh.n
-    cb = np.ascontiguousarray(mesh.cell_boxes(boxes), dtype=np.int64)
+    cb = np.ascontiguousarray(mesh.cell_boxes(boxes) if cell_boxes is None else cell_boxes, dtype=np.int64)
     raw = [np.zeros((n, n), np.int64) for _ in range(4)]
     inc = np.zeros(len(cb), np.int64)
     if len(cb):
@@ -235,9 +237,11 @@ class IAH2D:
         return int(s[y1 + 1, x1 + 1] - s[y0, x1 + 1] - s[y1 + 1, x0] + s[y0, x0])
 
 
-def build_iah(boxes: np.ndarray, mesh: CoarseMesh, model: WorkloadModel) -> IAH2D:
+def build_iah(boxes: np.ndarray, mesh: CoarseMesh, model: WorkloadModel,
+              cell_boxes: np.ndarray | None = None) -> IAH2D:
+    """`cell_boxes`: mesh.cell_boxes(boxes), if the caller holds them already."""
     n = mesh.n
-    cb = np.ascontiguousarray(mesh.cell_boxes(boxes), dtype=np.int64)
+    cb = np.ascontiguousarray(mesh.cell_boxes(boxes) if cell_boxes is None else cell_boxes, dtype=np.int64)
     if len(cb) >= 2 ** 31:
         raise ValueError("IAH fixed point holds fewer than 2**31 boxes")
     T = np.zeros((n, n), np.int64)

@@ -105,11 +105,12 @@ class WorkloadContext:
 
     def exact_2d(self, n: int) -> Exact2D:
         """SXY, EXY, EX, EY on the n x n mesh: O(1) exact rectangle counts (Eq. 4)."""
-        return self._cached(("exact", n), lambda: build_exact_2d(self.boxes, self.mesh(n), self.model.weighted))
+        return self._cached(("exact", n), lambda: build_exact_2d(self.boxes, self.mesh(n), self.model.weighted,
+                                                                   self.cell_boxes(n)))
 
     def iah(self, n: int) -> IAH2D:
         """IAH cell weights (n, n) [row, col] and their summed-area table (Eq. 3)."""
-        return self._cached(("iah", n), lambda: build_iah(self.boxes, self.mesh(n), self.model))
+        return self._cached(("iah", n), lambda: build_iah(self.boxes, self.mesh(n), self.model, self.cell_boxes(n)))
 
     def row_chain(self) -> tuple[np.ndarray, np.ndarray]:
         """Difference form (F, G) of horizontal-stripe costs under the model (HHD, OHD)."""

@@ -171,7 +171,9 @@ def stripe_cols_arrays(boxes: np.ndarray, row_cut: np.ndarray, width: int, weigh
 
     Returns (list of Arrays1D, increments per box). Empty stripes get all-zero arrays.
     """
-    b = np.ascontiguousarray(boxes, dtype=np.int64)
+    b = np.ascontiguousarray(boxes)
+    if b.dtype.kind not in "iu":
+        b = b.astype(np.int64)
     cut = np.asarray(row_cut, dtype=np.int64)
     p = len(cut) - 1
     S = np.zeros((p, width), np.int64)

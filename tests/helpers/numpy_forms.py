@@ -1,0 +1,100 @@
+"""The earlier pure-numpy forms of kernels that now run in numba, kept as test oracles: the
+kernels must give the same arrays (values and dtypes) as these on every input."""
+from __future__ import annotations
+
+import numpy as np
+
+
+def expand(start, count):
+    """Flatten ranges [start_b, start_b + count_b): (owner row b per item, value, indptr)."""
+    count = np.asarray(count, dtype=np.int64)
+    indptr = np.zeros(len(count) + 1, dtype=np.int64)
+    np.cumsum(count, out=indptr[1:])
+    row = np.repeat(np.arange(len(count), dtype=np.int64), count)
+    offset = np.arange(indptr[-1], dtype=np.int64) - indptr[:-1][row]
+    return row, np.asarray(start, dtype=np.int64)[row] + offset, indptr
+
+
+def classify_1d(boxes, imy):
+    b = np.asarray(boxes, dtype=np.int64)
+    r0, r1 = imy[b[:, 1]], imy[b[:, 3]]
+    _, k, indptr = expand(r0, r1 - r0 + 1)
+    return indptr, k.astype(np.int32), np.full(len(b), 2, np.int64)
+
+
+def classify_rectilinear(boxes, imy, imx, q):
+    b = np.asarray(boxes, dtype=np.int64)
+    r0, r1 = imy[b[:, 1]].astype(np.int64), imy[b[:, 3]].astype(np.int64)
+    c0, c1 = imx[b[:, 0]].astype(np.int64), imx[b[:, 2]].astype(np.int64)
+    wc = c1 - c0 + 1
+    row, t, indptr = expand(np.zeros(len(b), np.int64), (r1 - r0 + 1) * wc)
+    k = q * (r0[row] + t // wc[row]) + c0[row] + t % wc[row]
+    return indptr, k.astype(np.int32), np.full(len(b), 4, np.int64)
+
+
+def classify_jagged(boxes, imy, imx_r, q):
+    b = np.asarray(boxes, dtype=np.int64)
+    r0, r1 = imy[b[:, 1]].astype(np.int64), imy[b[:, 3]].astype(np.int64)
+    h = r1 - r0 + 1
+    box_of, r, _ = expand(r0, h)
+    c0 = imx_r[r, b[box_of, 0]].astype(np.int64)
+    c1 = imx_r[r, b[box_of, 2]].astype(np.int64)
+    pair_of, c, pair_ptr = expand(c0, c1 - c0 + 1)
+    k = q * r[pair_of] + c
+    per_box = np.bincount(box_of, weights=np.diff(pair_ptr), minlength=len(b)).astype(np.int64)
+    indptr = np.zeros(len(b) + 1, dtype=np.int64)
+    np.cumsum(per_box, out=indptr[1:])
+    return indptr, k.astype(np.int32), 2 * h + 2
+
+
+def migration(home, indptr, indices, P):
+    src = np.repeat(np.asarray(home, dtype=np.int64), np.diff(indptr))
+    return np.bincount(src * P + indices, minlength=P * P).reshape(P, P).astype(np.int64)
+
+
+def per_processor(per_box, home, P):
+    return np.bincount(np.asarray(home, dtype=np.int64), weights=per_box, minlength=P).astype(np.int64)
+
+
+def loads(indices, P):
+    return np.bincount(np.asarray(indices, dtype=np.int64), minlength=P).astype(np.int64)
+
+
+def csr_from_pairs(box, proc, B):
+    order = np.lexsort((proc, box))
+    indptr = np.zeros(B + 1, dtype=np.int64)
+    np.cumsum(np.bincount(box, minlength=B), out=indptr[1:])
+    return indptr, np.asarray(proc)[order].astype(np.int32)
+
+
+def classify_cells(cell_boxes, cell_owner, P):
+    """Mesh classification cell by cell: the distinct owners of each box's cells, ascending."""
+    cb = np.asarray(cell_boxes, dtype=np.int64).reshape(-1, 4)
+    owner = np.asarray(cell_owner)
+    rows = [np.unique(owner[r0:r1 + 1, c0:c1 + 1]) for c0, r0, c1, r1 in cb]
+    indptr = np.zeros(len(cb) + 1, dtype=np.int64)
+    np.cumsum([len(r) for r in rows], out=indptr[1:])
+    indices = np.concatenate(rows).astype(np.int32) if rows else np.zeros(0, np.int32)
+    cells = (cb[:, 2] - cb[:, 0] + 1) * (cb[:, 3] - cb[:, 1] + 1)
+    return indptr, indices, cells
+
+
+def orb_level(bx, hold_b, hold_p, axis_p, cut_p, is_low, partner, P):
+    """One ORB-1D level exchange as numpy passes: (exchanged, dropped, received, held, keep, send)."""
+    ax = axis_p[hold_p]
+    active = ax >= 0
+    cb = bx[hold_b]
+    lo_end = np.where(ax == 0, cb[:, 0], cb[:, 1])
+    hi_end = np.where(ax == 0, cb[:, 2], cb[:, 3])
+    c = cut_p[hold_p]
+    meets_low = lo_end <= c
+    meets_high = hi_end > c
+    low_side = is_low[hold_p]
+    send = active & np.where(low_side, meets_high, meets_low)
+    keep = ~active | np.where(low_side, meets_low, meets_high)
+    dst = partner[hold_p[send]]
+    exchanged = np.bincount(hold_p[send] * P + dst, minlength=P * P).reshape(P, P)
+    dropped = np.bincount(hold_p[~keep], minlength=P)
+    received = np.bincount(dst, minlength=P)
+    held = np.bincount(hold_p[active], minlength=P)
+    return exchanged, dropped, received, held, keep, send

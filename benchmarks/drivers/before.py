@@ -11,13 +11,14 @@ BEFORE = "4cb4449"
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def before_copy(path: str | None = None) -> str:
-    """DIR holding sortfirst/ at BEFORE (made in a temporary folder when `path` is None)."""
+def before_copy(path: str | None = None, commit: str = BEFORE) -> str:
+    """DIR holding sortfirst/ at `commit` (default BEFORE; made in a temporary folder when `path`
+    is None)."""
     d = Path(path) if path else Path(tempfile.mkdtemp(prefix="sortfirst-before-"))
     pkg = d / "sortfirst"
     if not (pkg / "__init__.py").is_file():
         pkg.mkdir(parents=True, exist_ok=True)
-        archive = subprocess.run(["git", "archive", BEFORE], cwd=ROOT, check=True, capture_output=True).stdout
+        archive = subprocess.run(["git", "archive", commit], cwd=ROOT, check=True, capture_output=True).stdout
         subprocess.run(["tar", "-x", "-C", str(pkg)], input=archive, check=True)
     return str(d)
 

@@ -44,11 +44,28 @@ def _run_ends(cell_owner):
 
 
 @nb.njit(cache=True)
-def _distinct_owners(cell_boxes, cell_owner, nxt, P, indptr, cells, capacity):
+def _row_changes(cell_owner):
+    """changes[r, c]: columns c' < c where row r's owner differs from row r - 1's (0 in row 0):
+    a box row whose columns c0..c1 repeat the row above (changes[r, c1+1] == changes[r, c0])
+    holds no new owner and is skipped."""
+    n_r, n_c = cell_owner.shape
+    changes = np.zeros((n_r, n_c + 1), dtype=np.int32)
+    for r in range(1, n_r):
+        k = 0
+        for c in range(n_c):
+            if cell_owner[r, c] != cell_owner[r - 1, c]:
+                k += 1
+            changes[r, c + 1] = k
+    return changes
+
+
+@nb.njit(cache=True)
+def _distinct_owners(cell_boxes, cell_owner, nxt, changes, P, indptr, cells, capacity):
     """The CSR rows of all boxes in one pass: the owners of each box, ascending, each once, and
-    the cells of each box. Owners are met in the same order as a cell-by-cell scan (skipped cells
-    repeat an owner). The output buffer starts at `capacity` entries and doubles when full;
-    returns it cut to indptr[-1]."""
+    the cells of each box. Each box row visits one cell per run of equal owners, and rows that
+    repeat the row above inside the box are skipped: the same set of owners as a cell-by-cell
+    scan. The output buffer starts at `capacity` entries and doubles when full; returns it cut
+    to indptr[-1]."""
     n_boxes = cell_boxes.shape[0]
     buf = np.empty(max(capacity, P), dtype=np.int32)
     stamp = np.full(P, -1, dtype=np.int64)  # stamp[p] == b: p already listed for box b
@@ -58,6 +75,8 @@ def _distinct_owners(cell_boxes, cell_owner, nxt, P, indptr, cells, capacity):
         cells[b] = (np.int64(c1) - c0 + 1) * (np.int64(r1) - r0 + 1)
         start = end
         for r in range(r0, r1 + 1):
+            if r > r0 and changes[r, c1 + 1] == changes[r, c0]:
+                continue
             c = c0
             while c <= c1:
                 p = cell_owner[r, c]
@@ -91,8 +110,9 @@ def classify_cells(cell_boxes: np.ndarray, cell_owner: np.ndarray, P: int
     indptr = np.zeros(B + 1, dtype=np.int64)
     cells = np.empty(B, dtype=np.int64)
     nxt = _run_ends(owner)
+    changes = _row_changes(owner)
     # most boxes meet one or two regions: 2 B + P entries rarely need to grow
-    indices = _distinct_owners(cb, owner, nxt, P, indptr, cells, 2 * B + P).copy()
+    indices = _distinct_owners(cb, owner, nxt, changes, P, indptr, cells, 2 * B + P).copy()
     return indptr, indices, cells
 
 

@@ -16,22 +16,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from sortfirst.algorithms import jit_cache  # noqa: F401 (numba's cache folder, set before any kernel)
+import numba as nb
 import numpy as np
 
 MAX_TOTAL = 2 ** 28
 MAX_SCALE = 1024.0
-
-
-def _range_add(shape: tuple[int, int], r0, r1, c0, c1, v) -> np.ndarray:
-    """Sum over boxes of v on the inclusive cell rectangles [r0..r1] x [c0..c1] of an array."""
-    R, C = shape
-    if R <= 0 or C <= 0 or len(r0) == 0:
-        return np.zeros((max(R, 0), max(C, 0)))
-    flat = np.concatenate([r0 * (C + 1) + c0, r0 * (C + 1) + c1 + 1,
-                           (r1 + 1) * (C + 1) + c0, (r1 + 1) * (C + 1) + c1 + 1])
-    vals = np.concatenate([v, -v, -v, v])
-    d = np.bincount(flat, weights=vals, minlength=(R + 1) * (C + 1)).reshape(R + 1, C + 1)
-    return np.cumsum(np.cumsum(d, axis=0), axis=1)[:R, :C]
 
 
 @dataclass
@@ -43,20 +33,80 @@ class EdgeWeights:
 
 def edge_weights(cell_boxes: np.ndarray, n: int) -> EdgeWeights:
     """Edge weights of the n x n mesh graph from boxes in mesh cells (B,4) [c0, r0, c1, r1]."""
-    cb = np.asarray(cell_boxes, dtype=np.int64)
-    c0, r0, c1, r1 = cb[:, 0], cb[:, 1], cb[:, 2], cb[:, 3]
-    w = c1 - c0 + 1
-    h = r1 - r0 + 1
-    hor = (h == 1) & (w > 1)
-    ver = (w == 1) & (h > 1)
-    gen = (w > 1) & (h > 1)
-    inv = np.where(gen, 1.0 / (w * h), 0.0)
-    eh = _range_add((n, n - 1), r0[hor], r1[hor], c0[hor], c1[hor] - 1, np.ones(int(hor.sum())))
-    eh += _range_add((n, n - 1), r0[gen], r1[gen], c0[gen], c1[gen] - 1, inv[gen])
-    ev = _range_add((n - 1, n), r0[ver], r1[ver] - 1, c0[ver], c1[ver], np.ones(int(ver.sum())))
-    ev += _range_add((n - 1, n), r0[gen], r1[gen] - 1, c0[gen], c1[gen], inv[gen])
-    tallies = np.where(hor, w - 1, 0) + np.where(ver, h - 1, 0) + np.where(gen, h * (w - 1) + (h - 1) * w, 0)
-    return EdgeWeights(eh, ev, tallies.astype(np.int64))
+    cb = np.ascontiguousarray(cell_boxes)
+    if cb.dtype.kind not in "iu":
+        cb = cb.astype(np.int64)
+    cb = cb.reshape(-1, 4)
+    # difference arrays (R + 1, C + 1) of the four range-adds: horizontal edges (n, n - 1) of the
+    # horizontal and of the general boxes, vertical edges (n - 1, n) of the vertical and general ones
+    d = [np.zeros((n + 1, n)), np.zeros((n + 1, n)), np.zeros((n, n + 1)), np.zeros((n, n + 1))]
+    tallies = np.zeros(len(cb), np.int64)
+    if n > 1 and len(cb):
+        _edge_diffs(cb, *d, tallies)
+    eh = _prefix_2d(d[0], n, n - 1)
+    eh += _prefix_2d(d[1], n, n - 1)
+    ev = _prefix_2d(d[2], n - 1, n)
+    ev += _prefix_2d(d[3], n - 1, n)
+    return EdgeWeights(eh, ev, tallies)
+
+
+@nb.njit(cache=True)
+def _edge_diffs(cb, dh_hor, dh_gen, dv_ver, dv_gen, tallies):
+    """The corner updates of _range_add for every box kind at once, in _range_add's order (corner
+    by corner, each over the boxes in order: np.bincount's order of additions, so the float sums
+    are the same), and each box's edge increments."""
+    for k in range(4):
+        for b in range(cb.shape[0]):
+            c0, r0, c1, r1 = cb[b, 0], cb[b, 1], cb[b, 2], cb[b, 3]
+            w = np.int64(c1) - c0 + 1
+            h = np.int64(r1) - r0 + 1
+            if w > 1 and h > 1:
+                v = 1.0 / (w * h)
+                _corner(dh_gen, k, r0, r1, c0, c1 - 1, v)
+                _corner(dv_gen, k, r0, r1 - 1, c0, c1, v)
+                if k == 0:
+                    tallies[b] = h * (w - 1) + (h - 1) * w
+            elif h == 1 and w > 1:
+                _corner(dh_hor, k, r0, r1, c0, c1 - 1, 1.0)
+                if k == 0:
+                    tallies[b] = w - 1
+            elif w == 1 and h > 1:
+                _corner(dv_ver, k, r0, r1 - 1, c0, c1, 1.0)
+                if k == 0:
+                    tallies[b] = h - 1
+
+
+@nb.njit(cache=True, inline="always")
+def _corner(d, k, r0, r1, c0, c1, v):
+    """Corner k of the range-add of v on [r0..r1] x [c0..c1]: +v, -v, -v, +v."""
+    if k == 0:
+        d[r0, c0] += v
+    elif k == 1:
+        d[r0, c1 + 1] += -v
+    elif k == 2:
+        d[r1 + 1, c0] += -v
+    else:
+        d[r1 + 1, c1 + 1] += v
+
+
+@nb.njit(cache=True)
+def _cumsum_2d(d):
+    """np.cumsum(np.cumsum(d, axis=0), axis=1) in place (the same sequential additions)."""
+    R1, C1 = d.shape
+    for i in range(1, R1):
+        for j in range(C1):
+            d[i, j] = d[i - 1, j] + d[i, j]
+    for i in range(R1):
+        for j in range(1, C1):
+            d[i, j] = d[i, j - 1] + d[i, j]
+
+
+def _prefix_2d(d: np.ndarray, R: int, C: int) -> np.ndarray:
+    """The (R, C) range-add sums from their (R + 1, C + 1) difference array (a view of it)."""
+    if R <= 0 or C <= 0:
+        return np.zeros((max(R, 0), max(C, 0)))
+    _cumsum_2d(d)
+    return d[:R, :C]
 
 
 def grid_adjacency(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -126,7 +126,21 @@ class WorkloadContext:
 
         arrays: "rows" (YS/YE), "cols" (XS/XE over the full screen), "exact" / "iah" (mesh n).
         Prefix sums are counted one addition per entry per pass (a 2D prefix = 2 passes).
+        The same for every algorithm filling the same family at the same P from the same home
+        map, so it is computed once per (family, P, n) for a read-only home map (home_for's;
+        array_inc then read-only too).
         """
+        if np.asarray(home).flags.writeable:  # a caller's array may change between calls
+            return self._fill_work(arrays, P, home, n)
+        key = ("fill", arrays, int(P), n)
+        hit = self._cache.get(key)
+        if hit is None or hit[0] is not home:
+            hit = (home, self._fill_work(arrays, P, home, n))
+            hit[1]["array_inc"].setflags(write=False)
+            self._cache[key] = hit
+        return dict(hit[1])
+
+    def _fill_work(self, arrays: str, P: int, home: np.ndarray, n: int | None) -> dict:
         w = self.model.weighted
         if arrays in ("rows", "cols"):
             M = self.height if arrays == "rows" else self.width

@@ -42,11 +42,15 @@ def test_stripe_classifications_equal_numpy(seed, p, q, B):
 
 @settings(max_examples=60, deadline=None)
 @given(seed=st.integers(0, 10_000), n=st.sampled_from([1, 4, 9, 16]), P=st.integers(1, 64),
-       B=st.integers(0, 120), checker=st.booleans())
-def test_mesh_classification_equals_cell_by_cell_scan(seed, n, P, B, checker):
+       B=st.integers(0, 120), mode=st.sampled_from(["random", "checker", "rows"]))
+def test_mesh_classification_equals_cell_by_cell_scan(seed, n, P, B, mode):
     rng = np.random.default_rng(seed)
-    if checker:  # every cell its own owner run: big boxes meet many owners, the buffer must grow
+    if mode == "checker":  # every cell its own owner run: big boxes meet many owners, the buffer must grow
         owner = (np.add.outer(np.arange(n), 3 * np.arange(n)) % P).astype(np.int32)
+    elif mode == "rows":  # rows repeating the row above (skipped), changing in a few rows or columns
+        owner = np.repeat(rng.integers(0, P, (1, n)), n, axis=0).astype(np.int32)
+        for r in rng.integers(0, n, 3):
+            owner[r:, rng.integers(0, n):] = rng.integers(0, P)
     else:
         owner = rng.integers(0, P, (n, n)).astype(np.int32)
     c0, r0 = rng.integers(0, n, B), rng.integers(0, n, B)

@@ -98,3 +98,33 @@ def orb_level(bx, hold_b, hold_p, axis_p, cut_p, is_low, partner, P):
     received = np.bincount(dst, minlength=P)
     held = np.bincount(hold_p[active], minlength=P)
     return exchanged, dropped, received, held, keep, send
+
+
+def range_add(shape, r0, r1, c0, c1, v):
+    """Sum over boxes of v on the inclusive cell rectangles [r0..r1] x [c0..c1] of an array."""
+    R, C = shape
+    if R <= 0 or C <= 0 or len(r0) == 0:
+        return np.zeros((max(R, 0), max(C, 0)))
+    flat = np.concatenate([r0 * (C + 1) + c0, r0 * (C + 1) + c1 + 1,
+                           (r1 + 1) * (C + 1) + c0, (r1 + 1) * (C + 1) + c1 + 1])
+    vals = np.concatenate([v, -v, -v, v])
+    d = np.bincount(flat, weights=vals, minlength=(R + 1) * (C + 1)).reshape(R + 1, C + 1)
+    return np.cumsum(np.cumsum(d, axis=0), axis=1)[:R, :C]
+
+
+def edge_weights(cell_boxes, n):
+    """(horizontal, vertical, tallies) of GPD's edge weights by masked range-adds."""
+    cb = np.asarray(cell_boxes, dtype=np.int64)
+    c0, r0, c1, r1 = cb[:, 0], cb[:, 1], cb[:, 2], cb[:, 3]
+    w = c1 - c0 + 1
+    h = r1 - r0 + 1
+    hor = (h == 1) & (w > 1)
+    ver = (w == 1) & (h > 1)
+    gen = (w > 1) & (h > 1)
+    inv = np.where(gen, 1.0 / (w * h), 0.0)
+    eh = range_add((n, n - 1), r0[hor], r1[hor], c0[hor], c1[hor] - 1, np.ones(int(hor.sum())))
+    eh += range_add((n, n - 1), r0[gen], r1[gen], c0[gen], c1[gen] - 1, inv[gen])
+    ev = range_add((n - 1, n), r0[ver], r1[ver] - 1, c0[ver], c1[ver], np.ones(int(ver.sum())))
+    ev += range_add((n - 1, n), r0[gen], r1[gen] - 1, c0[gen], c1[gen], inv[gen])
+    tallies = np.where(hor, w - 1, 0) + np.where(ver, h - 1, 0) + np.where(gen, h * (w - 1) + (h - 1) * w, 0)
+    return eh, ev, tallies.astype(np.int64)

@@ -70,3 +70,18 @@ def test_edge_values_line_up_with_adjacency():
             assert vals[j] == want
     vw, ewi, scale = integer_weights(np.ones((n, n)), vals)
     assert (ewi >= 1).all() and vw.sum() == round(n * n * scale)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 10_000), n=st.sampled_from([1, 2, 5, 16, 33]), B=st.integers(0, 300))
+def test_edge_weights_kernel_equals_the_masked_range_adds_bit_for_bit(seed, n, B):
+    from helpers import numpy_forms as old
+    rng = np.random.default_rng(seed)
+    c0, r0 = rng.integers(0, n, B), rng.integers(0, n, B)
+    span = max(1, n // 3)
+    cb = np.stack([c0, r0, np.minimum(n - 1, c0 + rng.integers(0, span, B)),
+                   np.minimum(n - 1, r0 + rng.integers(0, span, B))], axis=1).astype(np.int32)
+    ew = edge_weights(cb, n)
+    for a, b in zip((ew.horizontal, ew.vertical, ew.tallies), old.edge_weights(cb, n)):
+        assert a.dtype == b.dtype and a.shape == b.shape
+        assert np.ascontiguousarray(a).tobytes() == np.ascontiguousarray(b).tobytes()  # same floats, bit for bit

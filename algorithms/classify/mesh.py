@@ -60,17 +60,17 @@ def _row_changes(cell_owner):
 
 
 @nb.njit(cache=True)
-def _distinct_owners(cell_boxes, cell_owner, nxt, changes, P, indptr, cells, capacity):
-    """The CSR rows of all boxes in one pass: the owners of each box, ascending, each once, and
-    the cells of each box. Each box row visits one cell per run of equal owners, and rows that
-    repeat the row above inside the box are skipped: the same set of owners as a cell-by-cell
-    scan. The output buffer starts at `capacity` entries and doubles when full; returns it cut
-    to indptr[-1]."""
+def _distinct_owners(cell_boxes, cell_owner, nxt, changes, P, indptr, cells, buf, first, end):
+    """The CSR rows of boxes first.. in one pass: the owners of each box, ascending, each once,
+    written to buf from `end` on, and the cells of each box. Each box row visits one cell per run
+    of equal owners, and rows that repeat the row above inside the box are skipped: the same set
+    of owners as a cell-by-cell scan. Stops before a box that might not fit (fewer than P free
+    entries); returns (next box, entries written)."""
     n_boxes = cell_boxes.shape[0]
-    buf = np.empty(max(capacity, P), dtype=np.int32)
     stamp = np.full(P, -1, dtype=np.int64)  # stamp[p] == b: p already listed for box b
-    end = 0
-    for b in range(n_boxes):
+    for b in range(first, n_boxes):
+        if end + P > buf.shape[0]:
+            return b, end
         c0, r0, c1, r1 = cell_boxes[b, 0], cell_boxes[b, 1], cell_boxes[b, 2], cell_boxes[b, 3]
         cells[b] = (np.int64(c1) - c0 + 1) * (np.int64(r1) - r0 + 1)
         start = end
@@ -82,15 +82,11 @@ def _distinct_owners(cell_boxes, cell_owner, nxt, changes, P, indptr, cells, cap
                 p = cell_owner[r, c]
                 if stamp[p] != b:
                     stamp[p] = b
-                    if end == buf.shape[0]:
-                        grown = np.empty(2 * buf.shape[0], dtype=np.int32)
-                        grown[:end] = buf[:end]
-                        buf = grown
                     insert_ascending(buf, start, end, p)
                     end += 1
                 c = nxt[r, c]
         indptr[b + 1] = end
-    return buf[:end]
+    return n_boxes, end
 
 
 def classify_cells(cell_boxes: np.ndarray, cell_owner: np.ndarray, P: int
@@ -112,8 +108,14 @@ def classify_cells(cell_boxes: np.ndarray, cell_owner: np.ndarray, P: int
     nxt = _run_ends(owner)
     changes = _row_changes(owner)
     # most boxes meet one or two regions: 2 B + P entries rarely need to grow
-    indices = _distinct_owners(cb, owner, nxt, changes, P, indptr, cells, 2 * B + P).copy()
-    return indptr, indices, cells
+    buf = np.empty(2 * B + P, dtype=np.int32)  # owners < P, far below 2**31
+    b, end = _distinct_owners(cb, owner, nxt, changes, P, indptr, cells, buf, 0, 0)
+    while b < B:
+        grown = np.empty(2 * len(buf), dtype=np.int32)
+        grown[:end] = buf[:end]
+        buf = grown
+        b, end = _distinct_owners(cb, owner, nxt, changes, P, indptr, cells, buf, b, end)
+    return indptr, buf[:end].copy(), cells
 
 
 def classify_mesh(boxes: np.ndarray, mesh: CoarseMesh, cell_owner: np.ndarray, P: int,

@@ -58,3 +58,12 @@ def test_mesh_classification_equals_cell_by_cell_scan(seed, n, P, B, mode):
     new = classify_cells(cb, owner, P)
     ref = old.classify_cells(cb, owner, P)
     assert all(same(a, b) for a, b in zip(new, ref))
+
+
+def test_mesh_classification_grows_its_buffer():
+    # 10 boxes over the whole mesh, 64 owners each: 640 entries, past the first 2 B + P = 84
+    owner = np.arange(64, dtype=np.int32).reshape(8, 8)
+    cb = np.tile(np.array([[0, 0, 7, 7]], np.int32), (10, 1))
+    ip, ix, cells = classify_cells(cb, owner, 64)
+    ref = old.classify_cells(cb, owner, 64)
+    assert all(same(a, b) for a, b in zip((ip, ix, cells), ref)) and len(ix) == 640

@@ -108,5 +108,6 @@ def sort_pairs(first: np.ndarray, second: np.ndarray) -> np.ndarray:
         return order
     if int(first.min()) < 0 or int(second.min()) < 0:
         return np.lexsort((second, first))
-    order = _stable_by(second, int(second.max()) + 1, order)
+    if (second[1:] < second[:-1]).any():  # a stable sort of sorted keys is the identity
+        order = _stable_by(second, int(second.max()) + 1, order)
     return _stable_by(first, int(first.max()) + 1, order)

@@ -64,9 +64,15 @@ def mm_bisect(nodes: Nodes, mesh: CoarseMesh, P: int) -> MMResult:
     mid = np.stack([x0 + x1, y0 + y1])
     w = nodes.weight
     res = MMResult(np.zeros(nodes.K, dtype=np.int64))
-    stack = [(np.arange(nodes.K, dtype=np.int64), 0, P)]
+    # Every region's nodes sorted along each axis (mid-point, then the other mid-point, then node id:
+    # the stable lexsort of the region's ascending node ids) come from one global sort per axis,
+    # filtered down the recursion, instead of a sort per bisection.
+    by_axis = (np.lexsort((mid[1], mid[0])), np.lexsort((mid[0], mid[1])))
+    local = np.empty(nodes.K, dtype=np.int64)  # node id -> position in the current region's idx
+    on_low = np.zeros(nodes.K, dtype=bool)
+    stack = [(np.arange(nodes.K, dtype=np.int64), by_axis, 0, P)]
     while stack:
-        idx, p0, g = stack.pop()
+        idx, sorted_ids, p0, g = stack.pop()
         if g == 1 or idx.size <= 1:
             res.node_owner[idx] = p0
             continue
@@ -78,7 +84,8 @@ def mm_bisect(nodes: Nodes, mesh: CoarseMesh, P: int) -> MMResult:
         wi = w[idx]
         if wi.sum() <= 0:
             wi = np.ones(idx.size)
-        order = np.lexsort((mid[other][idx], mid[axis][idx]))
+        local[idx] = np.arange(idx.size)
+        order = local[sorted_ids[axis]]  # = np.lexsort((mid[other][idx], mid[axis][idx])), idx ascending
         cum = np.cumsum(wi[order])
         # each side keeps at least as many nodes as it has processors when the region can afford
         # it (else at least one): clamping the median's rank makes that always feasible below
@@ -103,6 +110,9 @@ def mm_bisect(nodes: Nodes, mesh: CoarseMesh, P: int) -> MMResult:
         res.sort_compares += idx.size * _log2c(idx.size) + s * _log2c(s)
         res.search_steps += t_max - t_min + 1
         res.splits.append((p0, g, axis, int(m), s))
-        stack.append((idx[high], p0 + gL, gR))
-        stack.append((idx[low], p0, gL))
+        on_low[idx] = low
+        lo_sorted = tuple(ids[on_low[ids]] for ids in sorted_ids)
+        hi_sorted = tuple(ids[~on_low[ids]] for ids in sorted_ids)
+        stack.append((idx[high], hi_sorted, p0 + gL, gR))
+        stack.append((idx[low], lo_sorted, p0, gL))
     return res

@@ -96,3 +96,23 @@ def test_mm_bisection_straddling_column_is_split_optimally():
     assert owner[:, 0].tolist() == [0, 0, 0] and owner[:, 2].tolist() == [1, 1, 1]
     assert sorted(loads.tolist()) == [5.0, 6.0]
     assert max(loads) == brute_best_prefix(1.0, 1.0, np.array([5.0, 1.0, 3.0]), 1, 1, 0, 3)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10_000), n=st.sampled_from([4, 16, 32]), P=st.integers(1, 40),
+       quad=st.booleans(), zeros=st.booleans())
+def test_presorted_bisection_equals_the_sort_per_bisection(seed, n, P, quad, zeros):
+    from helpers import numpy_forms as old
+    from sortfirst.algorithms.partition.coarse_mesh import CoarseMesh
+    from sortfirst.algorithms.partition.medians import mm_bisect
+    from sortfirst.algorithms.partition.quadnodes import build_quadnodes, mesh_cells
+    rng = np.random.default_rng(seed)
+    wts = rng.integers(0, 4, (n, n)).astype(np.float64)  # many ties in weight and in position
+    if zeros:
+        wts[: n // 2] = 0.0
+    nodes = build_quadnodes(wts, wts.sum() * 0.02) if quad else mesh_cells(wts)
+    mesh = CoarseMesh(64, 48, n)
+    a, b = mm_bisect(nodes, mesh, P), old.mm_bisect(nodes, mesh, P)
+    assert np.array_equal(a.node_owner, b.node_owner) and a.node_owner.dtype == b.node_owner.dtype
+    assert (a.cell_visits, a.sort_compares, a.search_steps, a.splits) == \
+        (b.cell_visits, b.sort_compares, b.search_steps, b.splits)

@@ -128,3 +128,60 @@ def edge_weights(cell_boxes, n):
     ev += range_add((n - 1, n), r0[gen], r1[gen] - 1, c0[gen], c1[gen], inv[gen])
     tallies = np.where(hor, w - 1, 0) + np.where(ver, h - 1, 0) + np.where(gen, h * (w - 1) + (h - 1) * w, 0)
     return eh, ev, tallies.astype(np.int64)
+
+
+def mm_bisect(nodes, mesh, P):
+    """medians.mm_bisect with one lexsort per bisection (the earlier form)."""
+    from sortfirst.algorithms.partition.medians import MMResult, _best_prefix, _log2c
+    cs, rs = mesh.col_start(), mesh.row_start()
+    x0 = cs[nodes.rect[:, 0]]
+    x1 = cs[nodes.rect[:, 2] + 1]
+    y0 = rs[nodes.rect[:, 1]]
+    y1 = rs[nodes.rect[:, 3] + 1]
+    lo2 = np.stack([2 * x0, 2 * y0])   # doubled pixel coordinates, per axis
+    hi2 = np.stack([2 * x1, 2 * y1])
+    mid = np.stack([x0 + x1, y0 + y1])
+    w = nodes.weight
+    res = MMResult(np.zeros(nodes.K, dtype=np.int64))
+    stack = [(np.arange(nodes.K, dtype=np.int64), 0, P)]
+    while stack:
+        idx, p0, g = stack.pop()
+        if g == 1 or idx.size <= 1:
+            res.node_owner[idx] = p0
+            continue
+        gL, gR = (g + 1) // 2, g // 2
+        width = x1[idx].max() - x0[idx].min()
+        height = y1[idx].max() - y0[idx].min()
+        axis = 0 if width >= height else 1
+        other = 1 - axis
+        wi = w[idx]
+        if wi.sum() <= 0:
+            wi = np.ones(idx.size)
+        order = np.lexsort((mid[other][idx], mid[axis][idx]))
+        cum = np.cumsum(wi[order])
+        # each side keeps at least as many nodes as it has processors when the region can afford
+        # it (else at least one): clamping the median's rank makes that always feasible below
+        need_lo = min(gL, max(1, idx.size - gR))
+        need_hi = min(gR, max(1, idx.size - gL))
+        k = int(np.searchsorted(cum, cum[-1] * gL / g, side="left"))
+        k = min(max(k, need_lo - 1), idx.size - need_hi)
+        m = mid[axis][idx[order[k]]]
+        border = (lo2[axis][idx] < m) & (m < hi2[axis][idx])
+        low = ~border & (mid[axis][idx] < m)
+        high = ~border & ~low
+        b_idx = np.nonzero(border)[0]
+        b_idx = b_idx[np.lexsort((mid[axis][idx[b_idx]], mid[other][idx[b_idx]]))]
+        s = b_idx.size
+        n_lo, n_hi = int(low.sum()), int(high.sum())
+        t_min = min(max(0, need_lo - n_lo), s)
+        t_max = max(min(s, s + n_hi - need_hi), t_min)
+        t = _best_prefix(float(wi[low].sum()), float(wi[high].sum()), wi[b_idx], gL, gR, t_min, t_max)
+        low[b_idx[:t]] = True
+        high = ~low
+        res.cell_visits += idx.size
+        res.sort_compares += idx.size * _log2c(idx.size) + s * _log2c(s)
+        res.search_steps += t_max - t_min + 1
+        res.splits.append((p0, g, axis, int(m), s))
+        stack.append((idx[high], p0 + gL, gR))
+        stack.append((idx[low], p0, gL))
+    return res

@@ -35,11 +35,11 @@ def inverse_map(cuts: np.ndarray) -> np.ndarray:
 
 
 @nb.njit(cache=True)
-def _stripes_csr(boxes, imy, imx_r, q, lo_x, lo_y, hi_x, hi_y, indptr, indices, fill):
+def _stripes_csr(boxes, imy, imx_r, q, lo_x, lo_y, hi_x, hi_y, indptr, indices, stripes, fill):
     """One pass of the two-pass CSR build (count with fill=False, then write) of a jagged layout:
     box b goes to k = q r + c for r in IMY[y0] .. IMY[y1], c in IMX^r[x0] .. IMX^r[x1], ascending.
     A single row of imx_r serves every stripe (rectilinear). The box's x0, y0, x1, y1 are its
-    columns lo_x, lo_y, hi_x, hi_y."""
+    columns lo_x, lo_y, hi_x, hi_y. The counting pass also writes the stripes each box meets."""
     one = imx_r.shape[0] == 1
     for b in range(boxes.shape[0]):
         r0 = imy[boxes[b, lo_y]]
@@ -59,22 +59,25 @@ def _stripes_csr(boxes, imy, imx_r, q, lo_x, lo_y, hi_x, hi_y, indptr, indices, 
                 j += c1 - c0 + 1
         if not fill:
             indptr[b + 1] = j
+            stripes[b] = r1 - r0 + 1
 
 
 def _classify_stripes(boxes: np.ndarray, imy: np.ndarray, imx_r: np.ndarray, q: int,
-                      transposed: bool = False) -> tuple[np.ndarray, np.ndarray]:
-    """(indptr (B+1,) int64, indices int32) of boxes (B,4) [x0, y0, x1, y1] ([y0, x0, y1, x1]
-    if transposed) over the inverse maps imy (M,) and imx_r (rows, N)."""
+                      transposed: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(indptr (B+1,) int64, indices int32, stripes met per box (B,) int64) of boxes (B,4)
+    [x0, y0, x1, y1] ([y0, x0, y1, x1] if transposed) over the inverse maps imy (M,) and
+    imx_r (rows, N)."""
     b = _int_boxes(boxes)
     imy = np.ascontiguousarray(imy, dtype=np.int64)
     imx_r = np.ascontiguousarray(np.atleast_2d(imx_r), dtype=np.int64)
     cols = (1, 0, 3, 2) if transposed else (0, 1, 2, 3)
     B = b.shape[0]
     indptr = np.zeros(B + 1, dtype=np.int64)
-    _stripes_csr(b, imy, imx_r, q, *cols, indptr, np.empty(0, np.int32), False)
+    stripes = np.empty(B, dtype=np.int64)
+    _stripes_csr(b, imy, imx_r, q, *cols, indptr, np.empty(0, np.int32), stripes, False)
     indices = np.empty(int(indptr[-1]), dtype=np.int32)
-    _stripes_csr(b, imy, imx_r, q, *cols, indptr, indices, True)
-    return indptr, indices
+    _stripes_csr(b, imy, imx_r, q, *cols, indptr, indices, stripes, True)
+    return indptr, indices, stripes
 
 
 @nb.njit(cache=True)
@@ -110,7 +113,7 @@ def classify_1d(boxes: np.ndarray, imy: np.ndarray):
 
 def classify_rectilinear(boxes: np.ndarray, imy: np.ndarray, imx: np.ndarray, q: int):
     """(indptr, indices, lookups per box) of a p x q rectilinear decomposition."""
-    indptr, indices = _classify_stripes(boxes, imy, np.asarray(imx)[None, :], q)
+    indptr, indices, _ = _classify_stripes(boxes, imy, np.asarray(imx)[None, :], q)
     return indptr, indices, np.full(len(indptr) - 1, 4, np.int64)
 
 
@@ -118,11 +121,10 @@ def classify_jagged(boxes: np.ndarray, imy: np.ndarray, imx_r: np.ndarray, q: in
                     transposed: bool = False):
     """(indptr, indices, lookups per box) of a jagged decomposition; imx_r (p, W) holds IMX^r.
     `transposed`: boxes are given as [y0, x0, y1, x1] (the layout cuts x first)."""
-    indptr, indices = _classify_stripes(boxes, imy, imx_r, q, transposed)
-    b = np.asarray(boxes)
-    y0, y1 = (b[:, 0], b[:, 2]) if transposed else (b[:, 1], b[:, 3])
-    imy = np.asarray(imy, dtype=np.int64)
-    return indptr, indices, 2 * (imy[y1] - imy[y0] + 1) + 2
+    indptr, indices, h = _classify_stripes(boxes, imy, imx_r, q, transposed)
+    h *= 2
+    h += 2  # 2 h + 2 lookups
+    return indptr, indices, h
 
 
 def loads_of(indices: np.ndarray, P: int) -> np.ndarray:

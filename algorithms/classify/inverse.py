@@ -41,7 +41,10 @@ def _stripes_csr(boxes, imy, imx_r, q, lo_x, lo_y, hi_x, hi_y, indptr, indices, 
     A single row of imx_r serves every stripe (rectilinear). The box's x0, y0, x1, y1 are its
     columns lo_x, lo_y, hi_x, hi_y. The counting pass also writes the stripes each box meets."""
     one = imx_r.shape[0] == 1
+    M, N = imy.shape[0], imx_r.shape[1]
     for b in range(boxes.shape[0]):
+        if not fill and not (0 <= boxes[b, lo_y] <= boxes[b, hi_y] < M and 0 <= boxes[b, lo_x] <= boxes[b, hi_x] < N):
+            return b  # a box outside the inverse maps (or inverted)
         r0 = imy[boxes[b, lo_y]]
         r1 = imy[boxes[b, hi_y]]
         x0 = boxes[b, lo_x]
@@ -60,6 +63,7 @@ def _stripes_csr(boxes, imy, imx_r, q, lo_x, lo_y, hi_x, hi_y, indptr, indices, 
         if not fill:
             indptr[b + 1] = j
             stripes[b] = r1 - r0 + 1
+    return -1
 
 
 def _classify_stripes(boxes: np.ndarray, imy: np.ndarray, imx_r: np.ndarray, q: int,
@@ -74,7 +78,7 @@ def _classify_stripes(boxes: np.ndarray, imy: np.ndarray, imx_r: np.ndarray, q: 
     B = b.shape[0]
     indptr = np.zeros(B + 1, dtype=np.int64)
     stripes = np.empty(B, dtype=np.int64)
-    _stripes_csr(b, imy, imx_r, q, *cols, indptr, np.empty(0, np.int32), stripes, False)
+    _check_boxes(_stripes_csr(b, imy, imx_r, q, *cols, indptr, np.empty(0, np.int32), stripes, False))
     indices = np.empty(int(indptr[-1]), dtype=np.int32)
     _stripes_csr(b, imy, imx_r, q, *cols, indptr, indices, stripes, True)
     return indptr, indices, stripes
@@ -83,7 +87,10 @@ def _classify_stripes(boxes: np.ndarray, imy: np.ndarray, imx_r: np.ndarray, q: 
 @nb.njit(cache=True)
 def _rows_csr(boxes, imy, indptr, indices, fill):
     """The 1D form of _stripes_csr: box b goes to k in IMY[y0] .. IMY[y1]."""
+    M = imy.shape[0]
     for b in range(boxes.shape[0]):
+        if not fill and not 0 <= boxes[b, 1] <= boxes[b, 3] < M:
+            return b
         r0 = imy[boxes[b, 1]]
         r1 = imy[boxes[b, 3]]
         if fill:
@@ -93,6 +100,12 @@ def _rows_csr(boxes, imy, indptr, indices, fill):
                 j += 1
         else:
             indptr[b + 1] = indptr[b] + r1 - r0 + 1
+    return -1
+
+
+def _check_boxes(bad: int) -> None:
+    if bad >= 0:
+        raise ValueError(f"box {bad} lies outside the inverse maps (or has x1 < x0 or y1 < y0)")
 
 
 def _int_boxes(boxes: np.ndarray) -> np.ndarray:
@@ -105,7 +118,7 @@ def classify_1d(boxes: np.ndarray, imy: np.ndarray):
     b = _int_boxes(boxes)
     imy = np.ascontiguousarray(imy, dtype=np.int64)
     indptr = np.zeros(b.shape[0] + 1, dtype=np.int64)
-    _rows_csr(b, imy, indptr, np.empty(0, np.int32), False)
+    _check_boxes(_rows_csr(b, imy, indptr, np.empty(0, np.int32), False))
     indices = np.empty(int(indptr[-1]), dtype=np.int32)
     _rows_csr(b, imy, indptr, indices, True)
     return indptr, indices, np.full(b.shape[0], 2, np.int64)

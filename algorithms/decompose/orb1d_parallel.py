@@ -240,6 +240,8 @@ def orb1d_parallel(boxes: np.ndarray, home: np.ndarray, width: int, height: int,
     W, H = width, height
     hold_b = np.arange(len(bx), dtype=np.int64)
     hold_p = np.asarray(home, dtype=np.int64).copy()
+    if len(hold_p) != len(bx) or (len(hold_p) and (hold_p.min() < 0 or hold_p.max() >= P)):
+        raise ValueError("home must give each box a processor in 0..P-1")
     weighted = model is not None and model.weighted
     builds: list[np.ndarray] = []
     if weighted:

@@ -67,3 +67,16 @@ def test_mesh_classification_grows_its_buffer():
     ip, ix, cells = classify_cells(cb, owner, 64)
     ref = old.classify_cells(cb, owner, 64)
     assert all(same(a, b) for a, b in zip((ip, ix, cells), ref)) and len(ix) == 640
+
+
+def test_boxes_outside_the_inverse_maps_are_rejected():
+    import pytest
+    imy = inverse_map(np.array([0, 5, 10]))
+    imx = np.stack([inverse_map(np.array([0, 4, 8]))] * 2)
+    for bad in ([0, 0, 3, 10], [0, -1, 3, 4], [0, 6, 3, 4], [0, 0, 8, 4]):
+        boxes = np.array([[0, 0, 1, 1], bad], np.int32)
+        with pytest.raises(ValueError, match="box 1"):
+            classify_jagged(boxes, imy, imx, 2)
+        if bad[1] < 0 or bad[3] >= 10 or bad[1] > bad[3]:
+            with pytest.raises(ValueError, match="box 1"):
+                classify_1d(boxes, imy)

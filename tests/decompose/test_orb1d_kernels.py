@@ -36,3 +36,11 @@ def test_level_kernel_equals_numpy(seed, P, N):
     assert np.array_equal(new_b, np.concatenate([hold_b[keep], hold_b[send]]))
     assert np.array_equal(new_p, np.concatenate([hold_p[keep], partner[hold_p[send]]]))
     assert np.array_equal(A, _tally(P, W, H, new_p, bx[new_b], +1))
+
+
+def test_home_outside_P_is_rejected():
+    import pytest
+    from sortfirst.algorithms.decompose.orb1d_parallel import orb1d_parallel
+    bx = np.array([[0, 0, 3, 3], [2, 2, 5, 5]], np.int32)
+    with pytest.raises(ValueError, match="0..P-1"):
+        orb1d_parallel(bx, np.array([0, 4]), 8, 8, 4)

@@ -118,14 +118,13 @@ def classify_cells(cell_boxes: np.ndarray, cell_owner: np.ndarray, P: int
     return indptr, buf[:end].copy(), cells
 
 
-def classify_mesh(boxes: np.ndarray, mesh: CoarseMesh, cell_owner: np.ndarray, P: int,
-                  cell_boxes: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def classify_mesh(boxes: np.ndarray, mesh: CoarseMesh, cell_owner: np.ndarray, P: int
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Classify pixel boxes (B,4) [xmin,ymin,xmax,ymax] against the owner-marked n x n mesh.
 
-    `cell_owner` is (n, n) [row, col]; `cell_boxes`: mesh.cell_boxes(boxes) if the caller holds
-    them already (WorkloadContext.cell_boxes). Returns (indptr, indices, cells per box) as
-    classify_cells.
+    `cell_owner` is (n, n) [row, col]. Returns (indptr, indices, cells per box) as classify_cells
+    (the decompositions call classify_cells on the context's cached cell boxes).
     """
     if cell_owner.shape != (mesh.n, mesh.n):
         raise ValueError(f"cell_owner shape {cell_owner.shape} != ({mesh.n}, {mesh.n})")
-    return classify_cells(mesh.cell_boxes(boxes) if cell_boxes is None else cell_boxes, cell_owner, P)
+    return classify_cells(mesh.cell_boxes(boxes), cell_owner, P)

@@ -119,20 +119,6 @@ def classify_rect_tree(boxes: np.ndarray, tree: OrbTree
     return indptr, indices.astype(np.int32), tests
 
 
-def rect_tree_tests(boxes: np.ndarray, tree: OrbTree) -> np.ndarray:
-    """(B,) int64 rectangle tests per box of classify_rect_tree, without building the CSR (the
-    counting pass alone; ORB-1D's holders already are the classification)."""
-    bx = np.ascontiguousarray(boxes)
-    if bx.dtype.kind not in "iu":
-        bx = bx.astype(np.int64)
-    B = bx.shape[0]
-    tests = np.zeros(B, dtype=np.int64)
-    args = (tree.axis.astype(np.int64), tree.split.astype(np.int64), tree.low.astype(np.int64),
-            tree.high.astype(np.int64), tree.proc.astype(np.int64))
-    _descend(bx, *args, np.zeros(B + 1, dtype=np.int64), np.empty(0, np.int64), tests, False)
-    return tests
-
-
 @nb.njit(cache=True)
 def _flat(boxes, rects, indptr, indices, fill):
     P = rects.shape[0]

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sortfirst.algorithms.catalog import default_mesh
-from sortfirst.algorithms.classify.mesh import classify_mesh
+from sortfirst.algorithms.classify.mesh import classify_cells
 from sortfirst.algorithms.classify.tally import sum_by
 from sortfirst.algorithms.decompose.common_2d import PRIMITIVE_BYTES, loads_from_csr, redistribution_steps
 from sortfirst.algorithms.decompose.result import Decomposition
@@ -91,7 +91,7 @@ def gpd(ctx, P: int, mesh: int | None = None, seed: int = 0, **options) -> Decom
     ew, edges, graph = ctx.cached(("gpd.graph", n), lambda: _graph(ctx, n))
     cell_owner = metis_partition(iah.weights, edges, n, P, seed, graph)
     seconds = time.perf_counter() - t0
-    indptr, indices, cells = classify_mesh(ctx.boxes, m, cell_owner, P, ctx.cell_boxes(n))
+    indptr, indices, cells = classify_cells(ctx.cell_boxes(n), cell_owner, P)
     work = WorkLog(P)
     fw = ctx.fill_work("iah", P, home, n)
     n_edges = 2 * n * (n - 1)

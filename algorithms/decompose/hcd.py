@@ -20,7 +20,7 @@ import numpy as np
 
 from sortfirst.algorithms.catalog import default_mesh
 from sortfirst.algorithms.partition import ccp
-from sortfirst.algorithms.classify.mesh import classify_mesh
+from sortfirst.algorithms.classify.mesh import classify_cells
 from sortfirst.algorithms.decompose.common_2d import PRIMITIVE_BYTES, loads_from_csr, redistribution_steps
 from sortfirst.algorithms.decompose.result import Decomposition
 from sortfirst.algorithms.errors import InputError
@@ -77,7 +77,7 @@ def hcd(ctx, P: int, mesh: int | None = None, seed: int = 0, **options) -> Decom
     iah = ctx.iah(n)
     cell_owner, res, _ = chain_partition(iah.weights, P, method)
     seconds = time.perf_counter() - t0
-    indptr, indices, cells = classify_mesh(ctx.boxes, m, cell_owner, P, ctx.cell_boxes(n))
+    indptr, indices, cells = classify_cells(ctx.cell_boxes(n), cell_owner, P)
     work = WorkLog(P)
     array_steps(work, ctx.fill_work("iah", P, home, n), "IAH tally + SAT")
     if method == "rb":

@@ -15,7 +15,7 @@ import time
 import numpy as np
 
 from sortfirst.algorithms.catalog import default_mesh
-from sortfirst.algorithms.classify.rectangle import OrbTreeBuilder, classify_rect_tree, rect_tree_tests, tree_leaf_rects
+from sortfirst.algorithms.classify.rectangle import OrbTreeBuilder, classify_rect_tree, tree_leaf_rects
 from sortfirst.algorithms.decompose.common_2d import (PRIMITIVE_BYTES, csr_from_pairs, loads_from_csr, paint_rects,
                              redistribution_steps)
 from sortfirst.algorithms.decompose.result import Decomposition
@@ -39,7 +39,7 @@ def orb_1d(ctx, P: int, mesh: int | None = None, seed: int = 0, **options) -> De
     indptr, indices = csr_from_pairs(par.holder_box, par.holder_proc, ctx.B)
     work = WorkLog(P)
     orb1d_steps(work, par, home, ctx.width, ctx.height)
-    tests = rect_tree_tests(ctx.boxes, par.result.tree)
+    tests = classify_rect_tree(ctx.boxes, par.result.tree)[2]
     redistribution_steps(work, home, indptr, indices, "rect_test", tests,
                          "rectangle-intersection classification over the ORB tree",
                          options.get("item_bytes", PRIMITIVE_BYTES))

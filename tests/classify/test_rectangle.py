@@ -2,7 +2,7 @@ import numpy as np
 from hypothesis import given, settings, strategies as st
 
 from sortfirst.algorithms.classify.rectangle import (OrbTreeBuilder, classify_rect_flat, classify_rect_tree,
-                                      rect_tree_tests, tree_leaf_rects)
+                                      tree_leaf_rects)
 from helpers.boxes import random_boxes
 from helpers.brute import brute_classify, csr_lists
 
@@ -52,8 +52,6 @@ def test_tree_and_flat_classification_match_brute_force(seed, P):
     truth = brute_classify(boxes, owner)
     ip, ix, tests = classify_rect_tree(boxes, tree)
     assert csr_lists(ip, ix) == truth
-    only = rect_tree_tests(boxes, tree)  # the counting pass alone (ORB-1D)
-    assert only.dtype == tests.dtype and np.array_equal(only, tests)
     ip2, ix2, tests2 = classify_rect_flat(boxes, rects)
     assert csr_lists(ip2, ix2) == truth
     # O(R_b log P): each visited internal node costs 2 tests, at most R_b paths of depth <= P - 1

@@ -154,6 +154,7 @@ def main() -> int:
             identical_all &= same
             rows.append([ds, alg, round(b, 2), round(t, 2), f"{b / t:.1f}x" if t else "",
                          f"{b:.2f}-{b_hi:.2f} / {t:.2f}-{t_hi:.2f}", "yes" if same else "NO"])
+    rows.sort(key=lambda r: r[1] != "all")  # the dataset totals first (docs/benchmarks.md shows 12 rows)
     from sortfirst.experiments.calibration import host_cpu
     doc = {
         "title": "Decomposition wall time per algorithm and dataset (reproduction rows), before/after",

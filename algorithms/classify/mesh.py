@@ -44,27 +44,49 @@ def _run_ends(cell_owner):
 
 
 @nb.njit(cache=True)
-def _distinct_owners(cell_boxes, cell_owner, nxt, P, indptr, indices, fill):
-    """One pass of the two-pass CSR build: count (fill=False) or write (fill=True) owners per box.
-    Owners are met in the same order as a cell-by-cell scan (skipped cells repeat an owner)."""
+def _row_changes(cell_owner):
+    """changes[r, c]: columns c' < c where row r's owner differs from row r - 1's (0 in row 0):
+    a box row whose columns c0..c1 repeat the row above (changes[r, c1+1] == changes[r, c0])
+    holds no new owner and is skipped."""
+    n_r, n_c = cell_owner.shape
+    changes = np.zeros((n_r, n_c + 1), dtype=np.int32)
+    for r in range(1, n_r):
+        k = 0
+        for c in range(n_c):
+            if cell_owner[r, c] != cell_owner[r - 1, c]:
+                k += 1
+            changes[r, c + 1] = k
+    return changes
+
+
+@nb.njit(cache=True)
+def _distinct_owners(cell_boxes, cell_owner, nxt, changes, P, indptr, cells, buf, first, end):
+    """The CSR rows of boxes first.. in one pass: the owners of each box, ascending, each once,
+    written to buf from `end` on, and the cells of each box. Each box row visits one cell per run
+    of equal owners, and rows that repeat the row above inside the box are skipped: the same set
+    of owners as a cell-by-cell scan. Stops before a box that might not fit (fewer than P free
+    entries); returns (next box, entries written)."""
     n_boxes = cell_boxes.shape[0]
     stamp = np.full(P, -1, dtype=np.int64)  # stamp[p] == b: p already listed for box b
-    for b in range(n_boxes):
+    for b in range(first, n_boxes):
+        if end + P > buf.shape[0]:
+            return b, end
         c0, r0, c1, r1 = cell_boxes[b, 0], cell_boxes[b, 1], cell_boxes[b, 2], cell_boxes[b, 3]
-        start = indptr[b]
-        k = 0
+        cells[b] = (np.int64(c1) - c0 + 1) * (np.int64(r1) - r0 + 1)
+        start = end
         for r in range(r0, r1 + 1):
+            if r > r0 and changes[r, c1 + 1] == changes[r, c0]:
+                continue
             c = c0
             while c <= c1:
                 p = cell_owner[r, c]
                 if stamp[p] != b:
                     stamp[p] = b
-                    if fill:
-                        insert_ascending(indices, start, start + k, p)
-                    k += 1
+                    insert_ascending(buf, start, end, p)
+                    end += 1
                 c = nxt[r, c]
-        if not fill:
-            indptr[b + 1] = indptr[b] + k
+        indptr[b + 1] = end
+    return n_boxes, end
 
 
 def classify_cells(cell_boxes: np.ndarray, cell_owner: np.ndarray, P: int
@@ -73,26 +95,35 @@ def classify_cells(cell_boxes: np.ndarray, cell_owner: np.ndarray, P: int
 
     Returns (indptr (B+1,) int64, indices int32, cells (B,) int64 = cells tallied per box).
     """
-    cb = np.ascontiguousarray(cell_boxes, dtype=np.int64)
+    cb = np.ascontiguousarray(cell_boxes)
+    if cb.dtype.kind not in "iu":
+        cb = cb.astype(np.int64)
+    cb = cb.reshape(-1, 4)
     owner = np.ascontiguousarray(cell_owner, dtype=np.int64)
     if owner.size and (owner.min() < 0 or owner.max() >= P):
         raise ValueError("cell owner labels must lie in 0..P-1")
     B = cb.shape[0]
     indptr = np.zeros(B + 1, dtype=np.int64)
-    indices = np.empty(0, dtype=np.int64)
+    cells = np.empty(B, dtype=np.int64)
     nxt = _run_ends(owner)
-    _distinct_owners(cb, owner, nxt, P, indptr, indices, False)
-    indices = np.empty(int(indptr[-1]), dtype=np.int64)
-    _distinct_owners(cb, owner, nxt, P, indptr, indices, True)
-    cells = (cb[:, 2] - cb[:, 0] + 1) * (cb[:, 3] - cb[:, 1] + 1)
-    return indptr, indices.astype(np.int32), cells
+    changes = _row_changes(owner)
+    # most boxes meet one or two regions: 2 B + P entries rarely need to grow
+    buf = np.empty(2 * B + P, dtype=np.int32)  # owners < P, far below 2**31
+    b, end = _distinct_owners(cb, owner, nxt, changes, P, indptr, cells, buf, 0, 0)
+    while b < B:
+        grown = np.empty(2 * len(buf), dtype=np.int32)
+        grown[:end] = buf[:end]
+        buf = grown
+        b, end = _distinct_owners(cb, owner, nxt, changes, P, indptr, cells, buf, b, end)
+    return indptr, buf[:end].copy(), cells
 
 
 def classify_mesh(boxes: np.ndarray, mesh: CoarseMesh, cell_owner: np.ndarray, P: int
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Classify pixel boxes (B,4) [xmin,ymin,xmax,ymax] against the owner-marked n x n mesh.
 
-    `cell_owner` is (n, n) [row, col]. Returns (indptr, indices, cells per box) as classify_cells.
+    `cell_owner` is (n, n) [row, col]. Returns (indptr, indices, cells per box) as classify_cells
+    (the decompositions call classify_cells on the context's cached cell boxes).
     """
     if cell_owner.shape != (mesh.n, mesh.n):
         raise ValueError(f"cell_owner shape {cell_owner.shape} != ({mesh.n}, {mesh.n})")

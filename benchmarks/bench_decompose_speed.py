@@ -172,8 +172,8 @@ def main() -> int:
             f"before = commit {BEFORE}, after = the working tree. identical: the digests of every decomposition "
             "(owner map, CSR, loads, rects, grid, work log, summary and extra without timings) agree.",
             "GPD's remaining time is METIS (pymetis part_graph), called with the same graph, options and seed.",
-            f"The machine was shared with other work: load average (1 min) {min(loads):.2f} to {max(loads):.2f} on "
-            f"{os.cpu_count()} cores while measuring.",
+            f"Load average (1 min) while measuring: {min(loads):.2f} to {max(loads):.2f} on {os.cpu_count()} "
+            "cores (the measuring process itself is one).",
         ],
     }
     Path(a.results).write_text(json.dumps(doc, indent=1) + "\n")

@@ -105,7 +105,8 @@ def main() -> int:
               f"after (==, timing columns aside): {same}.",
               "'after the warm-up' is what `make run` leaves (experiments/warm.py, the same paths, on the same "
               "cache folder); 'kernels compiled' counts the sortfirst kernels numba compiled in that call.",
-              "The machine was shared with other engineers' jobs (2 cores): wall times are noisy."]
+              f"Load average (1 min) at the end: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores (the "
+              "benchmark's own processes included)."]
     doc = {"title": "First calls: numba compile (empty cache), warm-up, first simulate/render, quick start",
            "command": ".venv/bin/python benchmarks/bench_first_call.py",
            "machine": machine(), "date": datetime.date.today().isoformat(),

@@ -105,6 +105,7 @@ def main() -> None:
         a.dataset, a.P, a.size, a.repeat = "synthetic:dims=8x8x8,seed=0", [4], 48, 1
     scene = build_scene(a.dataset, "0", a.size, a.size)
     rows = []
+    load_start = os.getloadavg()[0]
     for P in a.P:
         m = machine_for(P)
         topo = topology_for(m)
@@ -145,8 +146,9 @@ def main() -> None:
             "processes); the speed-up column is empty where discrete-event did not run.",
             "P = 1024 runs on parsytec-cc-128 scaled to 1024 nodes (k = 16 fat tree of 16-port boards, "
             "8 nodes per board), written to a temporary machine file by this script.",
-            "The machine was shared with other engineers' jobs (2 cores), so wall times are noisy; "
-            "counted events and simulated times are deterministic.",
+            f"Load average (1 min) at the start and the end: {load_start:.2f} and {os.getloadavg()[0]:.2f} "
+            f"on {os.cpu_count()} cores (this script uses one); counted events and simulated times are "
+            "deterministic, wall times are not.",
         ],
     }
     if not a.smoke:

@@ -4,7 +4,9 @@ scene -> workload context -> decomposition -> classification -> rendering counts
 
 Within a group each scene is built once, each workload context once per workload model (its arrays
 are shared by every algorithm and P), each decomposition once per (algorithm, P, mesh, workload),
-and each decomposition's region counts once (from the scene's span table, tabulated once); only the frame simulation runs per machine variant.
+and each decomposition's region counts once (from the scene's span table, tabulated once); only
+the frame simulation runs per machine variant. A decomposition is kept until the group's last run
+that uses it (evaluate_runs), so memory grows with the variants in flight, not with the sweep.
 This is also the code path of `sortfirst simulate`, so a config row and a CLI call agree.
 """
 from __future__ import annotations
@@ -183,6 +185,18 @@ class Group:
             self._dec[key].extra["workload"] = ctx.model.kind
         return self._dec[key]
 
+    def decomposition_key_of(self, run: dict) -> tuple:
+        """The decomposition cache key `run` will look up (its machine loaded, nothing computed)."""
+        machine = _load_machine(run)
+        model = context_key(self.s, run["workload"], machine)
+        return decomposition_key(run["algorithm"], run["P"], run["mesh"], model, machine.primitive_bytes)
+
+    def forget(self, key: tuple) -> None:
+        """Drop a decomposition and its region counts (no later run of the group needs them)."""
+        d = self._dec.pop(key, None)
+        if d is not None:
+            self._counts.pop(id(d), None)
+
     def region_counts(self, d) -> np.ndarray:
         """(P, 3) N_T, N_S, N_P per region at the configured fidelity (cached per decomposition)."""
         key = id(d)  # decompositions live in self._dec for the group's lifetime, so ids are stable
@@ -342,6 +356,19 @@ def evaluate(g: Group, run: dict) -> dict:
     return row
 
 
+def evaluate_runs(g: Group, runs: list[dict]):
+    """(run, row) of each run in order, as each finishes. A decomposition and its counts are
+    dropped after the last run that uses them: the Group holds only what later runs (machine,
+    bandwidth and latency variants) still need, not every decomposition of the sweep."""
+    keys = [g.decomposition_key_of(run) for run in runs]
+    last = {k: i for i, k in enumerate(keys)}
+    for i, run in enumerate(runs):
+        row = evaluate(g, run)
+        if last[keys[i]] == i:
+            g.forget(keys[i])
+        yield run, row
+
+
 def evaluate_group(settings: Settings, runs: list[dict], on_row=None) -> list[tuple[dict, dict]]:
     """All runs of one (dataset, view), in the given order; on_row(text) after each (progress)."""
     if settings.algorithms:
@@ -349,8 +376,8 @@ def evaluate_group(settings: Settings, runs: list[dict], on_row=None) -> list[tu
         catalog.ensure(settings.algorithms)  # a worker process starts with Table 1 only
     g = Group(settings, runs[0]["dataset"], runs[0]["view"])
     out = []
-    for run in runs:
-        out.append((run, evaluate(g, run)))
+    for run, row in evaluate_runs(g, runs):
+        out.append((run, row))
         if on_row is not None:
             on_row(f"{run['dataset']} view {run['view']} {run['algorithm']} P={run['P']}")
     return out

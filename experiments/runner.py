@@ -184,13 +184,13 @@ def largest_first(chunks: list[list[tuple]], data_dir: str | None) -> list[list[
 def iter_chunk(settings, tasks: list[tuple], stats=None, dry: bool = False):
     """(key, inputs, row) of every task of one (dataset, view) chunk, as each finishes; the Group's
     cache hits and misses are added to `stats` (a pipeline.CacheStats) when given."""
-    from sortfirst.experiments.pipeline import Group, evaluate
+    from sortfirst.experiments.pipeline import Group, evaluate_runs
     if settings.algorithms:
         from sortfirst.algorithms import catalog
         catalog.ensure(settings.algorithms)  # a worker process starts with Table 1 only
     g = Group(settings, tasks[0][2]["dataset"], tasks[0][2]["view"], stats=stats, dry=dry)
-    for key, inputs, run in tasks:
-        yield key, inputs, evaluate(g, run)
+    for (key, inputs, _), (_, row) in zip(tasks, evaluate_runs(g, [t[2] for t in tasks])):
+        yield key, inputs, row
 
 
 def evaluate_chunk(settings, tasks: list[tuple], rows_dir: str | None,

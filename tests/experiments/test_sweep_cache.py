@@ -116,3 +116,26 @@ def test_group_counts_from_the_span_table_equal_the_triangle_pass():
             assert np.array_equal(g.region_counts(d), want), (a, P, wl)
             n += 1
     assert g._spans is not None and n == 2 * 3 * len(TABLE1)
+
+
+def test_a_group_drops_each_decomposition_after_its_last_run():
+    """Machine variants of one decomposition come back later in the run list: each is computed
+    once, kept while a later run needs it and dropped after its last use; rows equal those of a
+    Group that keeps everything."""
+    runs = [{"dataset": SPEC, "view": "0", "algorithm": a, "P": P, "mesh": 16, "workload": "count",
+             "machine": "auto", "overrides": {"bandwidth_MBps": bw}}
+            for bw in BW for a in ALGS for P in PS]  # every decomposition used twice, far apart
+    g = pipeline.Group(pipeline.Settings(W, H), SPEC, "0")
+    keys = [g.decomposition_key_of(r) for r in runs]
+    held, rows = [], []
+    for i, (_, row) in enumerate(pipeline.evaluate_runs(g, runs)):
+        held.append(len(g._dec))
+        rows.append(row)
+        still_needed = set(keys[:i + 1]) & set(keys[i + 1:])
+        assert set(g._dec) == still_needed and len(g._counts) == len(still_needed)
+    assert held[len(runs) // 2 - 1] == len(ALGS) * len(PS) and held[-1] == 0
+    assert g.stats.counts["decomposition_misses"] == len(ALGS) * len(PS)  # none recomputed
+    keep = pipeline.Group(pipeline.Settings(W, H), SPEC, "0")
+    for r, row in zip(runs, rows):
+        want = pipeline.evaluate(keep, r)
+        assert {k: v for k, v in row.items() if k not in TIMING} == {k: v for k, v in want.items() if k not in TIMING}

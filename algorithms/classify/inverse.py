@@ -19,6 +19,7 @@ import numba as nb
 import numpy as np
 
 from sortfirst.algorithms.classify.tally import count_of, migration_matrix, sum_by
+from sortfirst.algorithms.partition.coarse_mesh import integer_boxes
 from sortfirst.algorithms.workcounts import WorkLog
 
 # The default record of one migrating primitive (an indexed triangle): 3 int32 vertex indices into
@@ -71,7 +72,7 @@ def _classify_stripes(boxes: np.ndarray, imy: np.ndarray, imx_r: np.ndarray, q: 
     """(indptr (B+1,) int64, indices int32, stripes met per box (B,) int64) of boxes (B,4)
     [x0, y0, x1, y1] ([y0, x0, y1, x1] if transposed) over the inverse maps imy (M,) and
     imx_r (rows, N)."""
-    b = _int_boxes(boxes)
+    b = integer_boxes(boxes)
     imy = np.ascontiguousarray(imy, dtype=np.int64)
     imx_r = np.ascontiguousarray(np.atleast_2d(imx_r), dtype=np.int64)
     cols = (1, 0, 3, 2) if transposed else (0, 1, 2, 3)
@@ -108,14 +109,9 @@ def _check_boxes(bad: int) -> None:
         raise ValueError(f"box {bad} lies outside the inverse maps (or has x1 < x0 or y1 < y0)")
 
 
-def _int_boxes(boxes: np.ndarray) -> np.ndarray:
-    b = np.ascontiguousarray(boxes)
-    return b if b.dtype.kind in "iu" else b.astype(np.int64)
-
-
 def classify_1d(boxes: np.ndarray, imy: np.ndarray):
     """(indptr, indices, lookups per box) of a horizontal 1D decomposition."""
-    b = _int_boxes(boxes)
+    b = integer_boxes(boxes)
     imy = np.ascontiguousarray(imy, dtype=np.int64)
     indptr = np.zeros(b.shape[0] + 1, dtype=np.int64)
     _check_boxes(_rows_csr(b, imy, indptr, np.empty(0, np.int32), False))
@@ -135,9 +131,7 @@ def classify_jagged(boxes: np.ndarray, imy: np.ndarray, imx_r: np.ndarray, q: in
     """(indptr, indices, lookups per box) of a jagged decomposition; imx_r (p, W) holds IMX^r.
     `transposed`: boxes are given as [y0, x0, y1, x1] (the layout cuts x first)."""
     indptr, indices, h = _classify_stripes(boxes, imy, imx_r, q, transposed)
-    h *= 2
-    h += 2  # 2 h + 2 lookups
-    return indptr, indices, h
+    return indptr, indices, 2 * h + 2  # IMY at both ends, IMX^r at both ends of each stripe met
 
 
 def loads_of(indices: np.ndarray, P: int) -> np.ndarray:

@@ -14,7 +14,7 @@ from sortfirst.algorithms import jit_cache  # noqa: F401 (numba's cache folder, 
 import numba as nb
 import numpy as np
 
-from sortfirst.algorithms.partition.coarse_mesh import CoarseMesh
+from sortfirst.algorithms.partition.coarse_mesh import CoarseMesh, integer_boxes
 
 
 @nb.njit(cache=True, inline="always")
@@ -95,10 +95,7 @@ def classify_cells(cell_boxes: np.ndarray, cell_owner: np.ndarray, P: int
 
     Returns (indptr (B+1,) int64, indices int32, cells (B,) int64 = cells tallied per box).
     """
-    cb = np.ascontiguousarray(cell_boxes)
-    if cb.dtype.kind not in "iu":
-        cb = cb.astype(np.int64)
-    cb = cb.reshape(-1, 4)
+    cb = integer_boxes(cell_boxes).reshape(-1, 4)
     owner = np.ascontiguousarray(cell_owner, dtype=np.int64)
     if owner.size and (owner.min() < 0 or owner.max() >= P):
         raise ValueError("cell owner labels must lie in 0..P-1")

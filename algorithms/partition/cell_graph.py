@@ -20,6 +20,8 @@ from sortfirst.algorithms import jit_cache  # noqa: F401 (numba's cache folder, 
 import numba as nb
 import numpy as np
 
+from sortfirst.algorithms.partition.coarse_mesh import integer_boxes
+
 MAX_TOTAL = 2 ** 28
 MAX_SCALE = 1024.0
 
@@ -33,10 +35,7 @@ class EdgeWeights:
 
 def edge_weights(cell_boxes: np.ndarray, n: int) -> EdgeWeights:
     """Edge weights of the n x n mesh graph from boxes in mesh cells (B,4) [c0, r0, c1, r1]."""
-    cb = np.ascontiguousarray(cell_boxes)
-    if cb.dtype.kind not in "iu":
-        cb = cb.astype(np.int64)
-    cb = cb.reshape(-1, 4)
+    cb = integer_boxes(cell_boxes).reshape(-1, 4)
     # difference arrays (R + 1, C + 1) of the four range-adds: horizontal edges (n, n - 1) of the
     # horizontal and of the general boxes, vertical edges (n - 1, n) of the vertical and general ones
     d = [np.zeros((n + 1, n)), np.zeros((n + 1, n)), np.zeros((n, n + 1)), np.zeros((n, n + 1))]

@@ -11,6 +11,13 @@ from dataclasses import dataclass
 import numpy as np
 
 
+def integer_boxes(boxes: np.ndarray) -> np.ndarray:
+    """Boxes as a C-contiguous integer array for the kernels: integer boxes as they are (int32
+    boxes are not copied to int64), anything else converted to int64."""
+    b = np.ascontiguousarray(boxes)
+    return b if b.dtype.kind in "iu" else b.astype(np.int64)
+
+
 @dataclass(frozen=True)
 class CoarseMesh:
     width: int

@@ -22,6 +22,8 @@ from sortfirst.algorithms import jit_cache  # noqa: F401 (numba's cache folder, 
 import numba as nb
 import numpy as np
 
+from sortfirst.algorithms.partition.coarse_mesh import integer_boxes
+
 EXACT_FLOAT = 2.0 ** 53  # integer counts below this are exact in float64
 
 
@@ -171,9 +173,7 @@ def stripe_cols_arrays(boxes: np.ndarray, row_cut: np.ndarray, width: int, weigh
 
     Returns (list of Arrays1D, increments per box). Empty stripes get all-zero arrays.
     """
-    b = np.ascontiguousarray(boxes)
-    if b.dtype.kind not in "iu":
-        b = b.astype(np.int64)
+    b = integer_boxes(boxes)
     cut = np.asarray(row_cut, dtype=np.int64)
     p = len(cut) - 1
     S = np.zeros((p, width), np.int64)

@@ -77,6 +77,10 @@ KERNELS: dict[str, str] = {
        ("HHD", "OHD", "HJD", "ORB-1D", "OJD-I", "ORB-I", "ORBMM-Q", "ORBMM-M", "HCD", "GPD", "OJD-E", "RD")},
 }
 KERNEL_CALL = "call"  # a kernel's fixed cost per call, the name of that price in a machine's `kernels:`
+# a kernel's cost per bounding box it reads (reading the box, its loop set-up: the cell range and
+# area of an IAH box, a classification's bounds), the name of that price in a machine's `kernels:`;
+# the paper counts no such work, so only a machine that prices kernels charges it
+KERNEL_BOX = "box"
 
 
 # The phases of one frame, in order (Section 9.3): bounding boxes, workload arrays, global sum,
@@ -109,6 +113,7 @@ class Compute:
     label: str = ""
     kernel: str = ""               # the kernel doing the work (KERNELS); "" = none named
     actual: dict[str, np.ndarray] = field(default_factory=dict)  # what the kernel did where it differs
+    boxes: np.ndarray | None = None  # (P,) bounding boxes the kernel reads per processor (KERNEL_BOX)
 
     def __post_init__(self) -> None:
         check_ops(self.counts)
@@ -163,11 +168,13 @@ class WorkLog:
         return counts
 
     def compute(self, phase: str, label: str = "", *, kernel: str = "", actual: dict | None = None,
-                **ops) -> None:
+                boxes=None, **ops) -> None:
         """Per-processor counts: each value a scalar (same on all P) or a length-P array.
-        kernel: the kernel doing it; actual: op -> what that kernel did where it differs."""
+        kernel: the kernel doing it; actual: op -> what that kernel did where it differs;
+        boxes: the bounding boxes that kernel reads on each processor."""
         self.steps.append(Compute(phase, self._per_processor(ops), label, kernel,
-                                  self._per_processor(actual or {})))
+                                  self._per_processor(actual or {}),
+                                  None if boxes is None else self._per_processor({"b": boxes})["b"]))
 
     def global_sum(self, phase: str, words: int, group=None, label: str = "") -> None:
         self.steps.append(GlobalSum(phase, int(words), None if group is None else np.asarray(group), label))

@@ -20,7 +20,7 @@ from typing import Any, Mapping
 from sortfirst.core.errors import InputError
 from sortfirst.core.limits import MAX_NODES
 from sortfirst.machine_models.linkgraph import Link  # noqa: F401 (part of a Network)
-from sortfirst.core.workcounts import KERNEL_CALL, KERNELS, PRIMITIVE_BYTES, VOCABULARY
+from sortfirst.core.workcounts import KERNEL_BOX, KERNEL_CALL, KERNELS, PRIMITIVE_BYTES, VOCABULARY
 
 MACHINE_DIR = Path(__file__).resolve().parent
 DEFAULT_MACHINE = "parsytec-cc"  # the paper's machine: what every command and the API take when none is named
@@ -109,7 +109,7 @@ class Machine:
     raw: Mapping[str, Any] = field(default_factory=dict, repr=False, compare=False)
     # (path, SHA-256) of every file the machine was read from (file_digests)
     files: tuple[tuple[str, str | None], ...] = field(default=(), repr=False, compare=False)
-    # `kernels:` {kernel: {op or "call": seconds}}: a machine that prices kernels (the host model)
+    # `kernels:` {kernel: {op, "call" or "box": seconds}}: a machine that prices kernels (the host model)
     # prices what each kernel did (Compute.kernel_counts) at the kernel's own prices
     kernels: Mapping[str, Mapping[str, float]] = field(default_factory=dict)
     # `collective_curves:` {allreduce | alltoallv: {ranks: ((bytes per rank, seconds), ...)}}
@@ -127,6 +127,10 @@ class Machine:
     def kernel_call(self, kernel: str) -> float:
         """The kernel's fixed cost per call (0 where none is priced)."""
         return float(self.kernels.get(kernel, {}).get(KERNEL_CALL, 0.0)) * self.cpu_scale
+
+    def kernel_box(self, kernel: str) -> float:
+        """The kernel's cost per bounding box it reads (0 where none is priced)."""
+        return float(self.kernels.get(kernel, {}).get(KERNEL_BOX, 0.0)) * self.cpu_scale
 
     def collective_seconds(self, kind: str, nbytes: float, ranks: int) -> float | None:
         """The measured curve of collective `kind` at `ranks` ranks (the nearest measured rank count),
@@ -467,7 +471,7 @@ def _optional_mapping(raw, err: _Errors, what: str) -> Mapping:
 
 
 def _kernels(raw, err: _Errors) -> dict:
-    """`kernels:` {kernel of KERNELS: {vocabulary op or "call": seconds >= 0}}."""
+    """`kernels:` {kernel of KERNELS: {vocabulary op, "call" or "box": seconds >= 0}}."""
     out = {}
     for k, prices in _optional_mapping(raw, err, "kernels must be a mapping {kernel: {op: seconds}}").items():
         if k not in KERNELS:
@@ -478,8 +482,9 @@ def _kernels(raw, err: _Errors) -> dict:
             continue
         out[k] = {}
         for op, v in prices.items():
-            if op != KERNEL_CALL and op not in VOCABULARY:
-                err.add(f"{_shown_key(f'kernels.{k}.{op}')} is not a work-count operation or {KERNEL_CALL!r}")
+            if op not in (KERNEL_CALL, KERNEL_BOX) and op not in VOCABULARY:
+                err.add(f"{_shown_key(f'kernels.{k}.{op}')} is not a work-count operation, {KERNEL_CALL!r} "
+                        f"or {KERNEL_BOX!r}")
             else:
                 out[k][op] = err.number(v, f"kernels.{k}.{op}")
                 if not COST_RANGE_S[0] <= out[k][op] <= COST_RANGE_S[1]:

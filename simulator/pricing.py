@@ -94,10 +94,13 @@ def compute_seconds(counts: dict, machine: Machine, P: int, kernel: str = "") ->
 def step_seconds(step: Compute, machine: Machine, P: int) -> np.ndarray:
     """Seconds per processor of a Compute step. A machine that prices kernels (the host model)
     prices what the step's kernel did (`kernel_counts`) at that kernel's prices plus its fixed
-    cost per call; every other machine the paper's counts at one price per op."""
+    cost per call and per box it reads; every other machine the paper's counts at one price per op."""
     if not machine.prices_kernels:
         return compute_seconds(step.counts, machine, P)
-    return compute_seconds(step.kernel_counts(), machine, P, step.kernel) + machine.kernel_call(step.kernel)
+    t = compute_seconds(step.kernel_counts(), machine, P, step.kernel) + machine.kernel_call(step.kernel)
+    if step.boxes is not None:  # the kernel's cost per box it reads (the paper counts none)
+        t = t + np.asarray(step.boxes, dtype=np.float64) * machine.kernel_box(step.kernel)
+    return t
 
 
 def measured_global_sum(step: GlobalSum, machine: Machine, P: int) -> float | None:

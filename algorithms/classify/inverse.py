@@ -142,9 +142,20 @@ def redistribution_steps(work: WorkLog, home: np.ndarray, indptr: np.ndarray, in
                          lookups: np.ndarray, item_bytes: int = PRIMITIVE_BYTES, kernel: str = "") -> None:
     """T_R: each processor classifies its home boxes (table lookups) and copies each primitive into
     the send buffer of every destination (local one included); then the all-to-all migration."""
+    classify_and_migrate(work, home, indptr, indices, "table_lookup", lookups,
+                         "inverse-mapping classification", item_bytes, kernel)
+
+
+def classify_and_migrate(work: WorkLog, home: np.ndarray, indptr: np.ndarray, indices: np.ndarray,
+                         op: str, per_box_ops: np.ndarray, label: str, item_bytes: int = PRIMITIVE_BYTES,
+                         kernel: str = "", actual_per_box: np.ndarray | None = None) -> None:
+    """T_R: the classification compute (`op` per box, at the box's home, by `kernel`, which reads
+    each of its home boxes) and the all-to-all migration. actual_per_box: the op's count per box as
+    `kernel` performs it, where it differs."""
     P = work.P
     items = migration(home, indptr, indices, P)
+    actual = None if actual_per_box is None else {op: sum_by(home, actual_per_box, P)}
     # a box's copies all leave from its home: the row sums are the buffer copies per processor
-    work.compute("T_R", "inverse-mapping classification", kernel=kernel,
-                 table_lookup=sum_by(home, lookups, P), buffer_copy=items.sum(axis=1))
-    work.exchange("T_R", items, item_bytes, "primitive migration")
+    work.compute("T_R", label, kernel=kernel, actual=actual, boxes=np.bincount(home, minlength=P)[:P],
+                 **{op: sum_by(home, per_box_ops, P), "buffer_copy": items.sum(axis=1)})
+    work.exchange("T_R", items, item_bytes, label="primitive migration")

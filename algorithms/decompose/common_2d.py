@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from sortfirst.algorithms.classify.inverse import PRIMITIVE_BYTES, migration  # the record size all twelve share
-from sortfirst.algorithms.partition.tally import count_of, sort_pairs, sum_by
+from sortfirst.algorithms.classify.inverse import PRIMITIVE_BYTES, classify_and_migrate  # the record size all twelve share
+from sortfirst.algorithms.partition.tally import count_of, sort_pairs
 from sortfirst.core.workcounts import WorkLog
 
 
@@ -38,20 +38,10 @@ def csr_from_pairs(box: np.ndarray, proc: np.ndarray, B: int) -> tuple[np.ndarra
     return indptr, np.asarray(proc)[order].astype(np.int32)
 
 
-def per_processor(per_box: np.ndarray, home: np.ndarray, P: int) -> np.ndarray:
-    return sum_by(home, per_box, P)
-
-
 def redistribution_steps(work: WorkLog, home: np.ndarray, indptr: np.ndarray, indices: np.ndarray,
                          op: str, per_box_ops: np.ndarray, label: str,
                          item_bytes: int = PRIMITIVE_BYTES, kernel: str = "",
                          actual_per_box: np.ndarray | None = None) -> None:
     """T_R: the classification compute (op per box, at the box's home) and the migration.
     actual_per_box: the op's count per box as `kernel` performs it, where it differs."""
-    P = work.P
-    items = migration(home, indptr, indices, P)
-    actual = None if actual_per_box is None else {op: per_processor(actual_per_box, home, P)}
-    # a box's copies all leave from its home: the row sums are the buffer copies per processor
-    work.compute("T_R", label, kernel=kernel, actual=actual,
-                 **{op: per_processor(per_box_ops, home, P), "buffer_copy": items.sum(axis=1)})
-    work.exchange("T_R", items, item_bytes, label="primitive migration")
+    classify_and_migrate(work, home, indptr, indices, op, per_box_ops, label, item_bytes, kernel, actual_per_box)

@@ -95,7 +95,7 @@ def gpd(ctx, P: int, mesh: int | None = None, seed: int = 0, **options) -> Decom
     work = WorkLog(P)
     fw = ctx.fill_work("iah", P, home, n)
     n_edges = 2 * n * (n - 1)
-    work.compute("T_WL", "IAH tally + edge-weight tally + SAT", kernel="fill:gpd",
+    work.compute("T_WL", "IAH tally + edge-weight tally + SAT", kernel="fill:gpd", boxes=fw["boxes"],
                  array_inc=fw["array_inc"] + sum_by(home, ew.tallies, P),
                  psum_add=fw["psum_add"] + 2 * n_edges)
     work.global_sum("T_GS", fw["words"] + n_edges, label="IAH mesh + edge weights")

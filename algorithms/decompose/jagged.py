@@ -65,7 +65,7 @@ def hjd(ctx: WorkloadContext, P: int, mesh: int | None = None, seed: int = 0, gr
     arrays, inc = t_ctx.stripe_cols(rows.cuts)
     n_arr = 5 if ctx.model.weighted else 2  # XS, XE (+ span starts/ends, pixel density)
     work.compute("T_WL", "XS^r/XE^r of every stripe", kernel="fill:stripe_cols", array_inc=t_ctx.per_processor(inc, home, P),
-                 psum_add=n_arr * p * N)
+                 psum_add=n_arr * p * N, boxes=np.bincount(home, minlength=P)[:P])
     work.global_sum("T_GS", n_arr * p * N, label="XS^r/XE^r")
     ts = time.perf_counter()
     inner = np.empty((p, q + 1), np.int64)

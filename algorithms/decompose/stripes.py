@@ -66,7 +66,8 @@ def transpose_rects(rects: np.ndarray) -> np.ndarray:
 
 def array_steps(work: WorkLog, fill: dict, label: str, kernel: str = "") -> None:
     """T_WL (local fill + prefix sums, by `kernel`) and T_GS (global sum of the arrays' words)."""
-    work.compute("T_WL", label, kernel=kernel, array_inc=fill["array_inc"], psum_add=fill["psum_add"])
+    work.compute("T_WL", label, kernel=kernel, boxes=fill.get("boxes"), array_inc=fill["array_inc"],
+                 psum_add=fill["psum_add"])
     work.global_sum("T_GS", fill["words"], label=label)
 
 

@@ -128,7 +128,8 @@ class WorkloadContext:
         return sum_by(home, per_box, P) if self.B else np.zeros(P, np.int64)
 
     def fill_work(self, arrays: str, P: int, home: np.ndarray, n: int | None = None) -> dict:
-        """Local fill work of one array family: {array_inc: (P,), psum_add: int, words: int}.
+        """Local fill work of one array family: {array_inc: (P,), psum_add: int, words: int,
+        boxes: (P,) the boxes each processor fills from}.
 
         arrays: "rows" (YS/YE), "cols" (XS/XE over the full screen), "exact" / "iah" (mesh n).
         Prefix sums are counted one addition per entry per pass (a 2D prefix = 2 passes).
@@ -143,19 +144,21 @@ class WorkloadContext:
         if hit is None or hit[0] is not home:
             hit = (home, self._fill_work(arrays, P, home, n))
             hit[1]["array_inc"].setflags(write=False)
+            hit[1]["boxes"].setflags(write=False)
             self._cache[key] = hit
         return dict(hit[1])
 
     def _fill_work(self, arrays: str, P: int, home: np.ndarray, n: int | None) -> dict:
         w = self.model.weighted
+        boxes = np.bincount(np.asarray(home, dtype=np.int64), minlength=P)[:P] if self.B else np.zeros(P, np.int64)
         if arrays in ("rows", "cols"):
             M = self.height if arrays == "rows" else self.width
             inc = rows_fill_increments(self.B, w)
             psum = (2 + 4) * M if w else 2 * M
             return {"array_inc": self.per_processor(inc, home, P), "psum_add": psum,
-                    "words": (4 if w else 2) * M}
+                    "words": (4 if w else 2) * M, "boxes": boxes}
         if arrays in ("exact", "iah"):
             a = self.exact_2d(n) if arrays == "exact" else self.iah(n)
             return {"array_inc": self.per_processor(a.fill_inc, home, P), "psum_add": a.psum_adds,
-                    "words": a.words}
+                    "words": a.words, "boxes": boxes}
         raise ValueError(f"unknown array family {arrays!r}")

@@ -336,14 +336,15 @@ def host_cpu() -> str:
 
 
 # ---- the render fit (shared by `sortfirst calibrate` and `calibrate --host`) ---------------------
-def regression_samples(scene, n: int, repeat: int, seed: int, on_region=None):
-    """(n, 3) true counts and (n,) best single-thread render seconds of random rectangles."""
+def regression_samples(scene, n: int, repeat: int, seed: int, on_region=None, transfer=None):
+    """(n, 3) true counts and (n,) best single-thread render seconds of random rectangles, rendered
+    with `transfer` (default: a constant opacity; the MPI frame's calibration passes the dataset's own)."""
     import numpy as np
 
     from sortfirst.algorithms.render.renderer import render
     from sortfirst.algorithms.render.transfer_function import constant
     W, H = scene.width, scene.height
-    tf = constant(1.0)
+    tf = constant(1.0) if transfer is None else transfer
     bb = scene.bboxes
     render(scene, tf, region=(0, 0, 7, 7), triangles=np.arange(min(scene.B, 10)), threads=1)  # compile
     rng = np.random.default_rng(seed)

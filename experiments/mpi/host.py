@@ -3,9 +3,10 @@
 Nodes = MPI ranks (one per core); network = one crossbar (every rank its own link: MPI on one host
 goes through shared memory) with the start-up latency and the bandwidth measured by MPI ping-pong
 (netbench.py); costs = every operation of the work-count vocabulary measured with the project's own
-kernels on this host, unscaled (`host_operation_costs`, the single place they come from);
-kernels = every kernel a phase of the MPI frame runs, timed as the frame runs it, with its own
-price per op and its fixed cost per call (kernels.py); collective_curves = the frame's Allreduce and
+kernels on this host, unscaled (`host_operation_costs`), the render's then fitted to the ranks'
+regions of MPI frames; kernels = every kernel a phase of the MPI frame runs, timed inside the MPI
+frame on calibration scenes, with its own price per op and its fixed cost per call (kernels.py);
+collective_curves = the frame's Allreduce and
 Alltoallv measured against size at P = 2 and 4 ranks (netbench.py). The file records the CPU it was
 measured on and a digest of the kernels' source (`kernels_digest`): `sortfirst measure` refuses a
 file from another CPU or from other kernels.
@@ -126,7 +127,10 @@ def host_operation_costs(scene, regions: int = 24, repeat: int = 3, seed: int = 
     sc = scene
     out: dict[str, tuple[float, str]] = {}
 
-    X, t = regression_samples(sc, regions, repeat, seed)
+    from sortfirst.algorithms.render.renderer import resolve_for
+    from sortfirst.algorithms.render.transfer_function import default_path, load
+    # the transfer function the MPI frame renders with (frame.py): its cost per pixel is not a constant's
+    X, t = regression_samples(sc, regions, repeat, seed, transfer=resolve_for(sc, load(default_path(sc.dataset))))
     A = np.column_stack([np.ones(len(t)), X])
     w = 1.0 / np.maximum(t, 1e-9)
     coef = nnls(A * w[:, None], t * w)
@@ -188,8 +192,8 @@ def host_machine(net: dict, costs: dict[str, tuple[float, str]], nodes: int | No
             "between ranks is not modelled",
             "nodes: one rank per core; more ranks (oversubscribed) are predicted as if each had its own core",
             f"program.primitive_bytes: {4 * RECORD_WORDS}, the record the MPI frame migrates (experiments/mpi/frame.py)",
-            "kernels: every kernel a phase of the MPI frame runs, timed on one thread as the frame runs it "
-            "(experiments/mpi/kernels.py), t = call + sum price_op x count_op by NNLS per kernel; they price "
+            "kernels: every kernel a phase of the MPI frame runs, timed inside the MPI frame on the calibration "
+            "views (experiments/mpi/kernels.py), t = call + sum price_op x count_op by NNLS per kernel; they price "
             "the counts the kernels did (Compute.kernel_counts)",
             "collective_curves: MPI Allreduce (float64) and the frame's Alltoall + Alltoallv of 52-byte records, "
             "slowest rank between barriers, median, against bytes per rank at each measured P "
@@ -224,24 +228,40 @@ def calibrate_host(args, out_path: Path | None = None) -> dict:
     # the ranks only exchange messages: up to MAX_OVERSUBSCRIBE per core (a 1-core host runs 2)
     launch.check_ranks(args.host_ranks, oversubscribe=True, mpiexec=args.mpiexec)
     launch.launcher(args.host_ranks, args.mpiexec)  # no MPI -> exit 2 before any work
-    scene = build_scene(args.host_dataset, "0", 512, 512, args.data_dir)
+    from sortfirst.algorithms.catalog import TABLE1
+    from sortfirst.machine_models.spec import validate
+    from .kernels import CALIBRATION_VIEWS, calibration_ranks, host_kernel_prices
+    from sortfirst.algorithms.scene.views import parse_view
+    views = [str(v) for v in (args.host_views or CALIBRATION_VIEWS)]
+    for v in views:
+        parse_view(v)  # a view that is not one: exit 2 naming it, before any work
+    if len(set(views)) < len(views):
+        raise InputError(f"--host-views {' '.join(views)}: a view is given twice")
+    ranks = calibration_ranks(launch.host_cores() if not args.mpiexec else 4)
+    for P in ranks:  # the calibration frames (oversubscribed only on a 1-core host), before any work
+        launch.check_ranks(P, oversubscribe=True, mpiexec=args.mpiexec)
+    scene = build_scene(args.host_dataset, views[0], 512, 512, args.data_dir)
     net = measure_network(args.host_ranks, mpiexec=args.mpiexec, curve_ranks=(2, 4))
     costs = host_operation_costs(scene, args.regions, args.repeat, args.seed)
     if costs["render_triangle"][0] <= 0:
         raise InputError("calibrate --host: the render fit gave alpha_T = 0; try more --regions or --repeat")
-    from sortfirst.algorithms.catalog import TABLE1
-    from sortfirst.machine_models.spec import validate
-    from .kernels import CALIBRATION_VIEWS, host_kernel_prices
+    # the model so far (micro-benchmarked ops, the region regression's render, measured curves):
+    # what prices the calibration frames' communication and gives their weighted model its alphas
     base = validate(host_machine(net, costs), "host")
-    a_t = costs["render_triangle"][0]
-    weights = {"alpha_S": costs["render_span"][0] / a_t, "alpha_P": costs["render_pixel"][0] / a_t}
-    scenes = [build_scene(args.host_dataset, v, 512, 512, args.data_dir) for v in CALIBRATION_VIEWS]
-    kernels, fit = host_kernel_prices(scenes, list(TABLE1), repeat=max(2, args.repeat), machine=base,
-                                      weights=weights)
+    kernels, fit, render = host_kernel_prices(args.host_dataset, views, list(TABLE1), base, ranks,
+                                              repeat=max(2, args.repeat), data_dir=args.data_dir,
+                                              mpiexec=args.mpiexec)
+    if render["render_triangle"] > 0:  # the render as the frame runs it replaces the regression's
+        where = (f"{render['samples']} rank regions of the MPI frames of {args.host_dataset} views "
+                 f"{', '.join(views)} (P = {', '.join(map(str, ranks))}, every algorithm, both models; "
+                 f"CPU seconds, median of {max(2, args.repeat)} frames), NNLS of t = c0 + aT N_T + aS N_S + aP N_P "
+                 f"on relative residuals (c0 = {render['c0']:.3g} s not priced; median residual "
+                 f"{render['median_rel_residual']:.2f}), unscaled")
+        costs = {**costs, **{op: (render[op], where) for op in ("render_triangle", "render_span", "render_pixel")}}
     doc = host_machine(net, costs, kernels=kernels, kernel_fit=fit)
     write_machine(path, doc)
     return {"written": str(path), "machine": doc["name"], "description": doc["description"],
             "nodes": doc["nodes"], "network": doc["network"], "costs": doc["costs"],
-            "kernels": doc.get("kernels", {}), "kernel_fit": fit,
+            "kernels": doc.get("kernels", {}), "kernel_fit": fit, "render_fit": render,
             "collective_curves": doc.get("collective_curves", {}),
             "alltoall_MBps_per_rank": net["alltoall_MBps_per_rank"]}

@@ -9,5 +9,8 @@ def add_host_arguments(p) -> None:
                         "runs, per kernel) and write the `host` machine (default: the project cache's host.yaml)")
     p.add_argument("--host-dataset", default="bluntfin", metavar="DATASET",
                    help="scene whose kernels are timed for the host costs (default bluntfin)")
+    p.add_argument("--host-views", nargs="+", default=None, metavar="VIEW",
+                   help="views of --host-dataset whose MPI frames price the kernels and the render "
+                        "(default 1 2 4 5: the documented views the validation, on views 0 and 3, does not use)")
     p.add_argument("--host-ranks", type=int, default=2, help="MPI ranks of the network benchmark (default 2)")
     p.add_argument("--mpiexec", default=None, metavar="CMD", help="MPI launcher (default: the installed mpiexec)")

@@ -1,18 +1,12 @@
 """One measurement: the frame run for real on P MPI ranks beside the simulator's prediction."""
 from __future__ import annotations
 
-import json
-import tempfile
-from dataclasses import dataclass
-from pathlib import Path
-
 import numpy as np
 
 from sortfirst.core.errors import InputError
 
+from .frame_runs import HOST_NAME, Request, run_frames
 from .host import check_host_file, host_machine_path  # noqa: F401 (host_machine_path: re-exported)
-
-HOST_NAME = "host"
 
 
 def load_host(ref: str = HOST_NAME, P: int = 1):
@@ -29,26 +23,6 @@ def load_host(ref: str = HOST_NAME, P: int = 1):
     return (load_machine(ref, {"nodes": P}) if P > m.nodes else m), P > m.nodes
 
 
-@dataclass
-class Request:
-    dataset: str
-    view: str = "0"
-    algorithm: str = "HHD"
-    P: int = 2
-    mesh: int | None = None
-    workload: str = "count"
-    repeat: int = 3
-    width: int = 512
-    height: int = 512
-    data_dir: str | None = None
-    seed: int = 0
-    distribution: str = "block"
-    machine: str = HOST_NAME
-    mpiexec: str | None = None
-    timeout: float = 600.0
-    oversubscribe: bool = False  # up to launch.MAX_OVERSUBSCRIBE ranks per core of this host
-
-
 def measure(req: Request, env: dict | None = None) -> dict:
     """Run the MPI frame and predict it; the result of `sortfirst measure --json`."""
     return measure_all(req, [req.algorithm], env)[0]
@@ -58,31 +32,16 @@ def measure_all(req: Request, algorithms: list[str], env: dict | None = None,
                 image_out: str | None = None) -> list[dict]:
     """`measure` for several algorithms in one MPI run (one start-up, the scene loaded once)."""
     import hashlib
+    import os
 
     from sortfirst.algorithms.scene.build import build_scene
     from . import launch, predict
-    from sortfirst.core import limits
     launch.check_ranks(req.P, req.oversubscribe, req.mpiexec)  # cores and MAX_P, before any work
-    import os
     launch.launcher(req.P, req.mpiexec)  # no MPI -> exit 2 before any work
     machine, over = load_host(req.machine, req.P)
     load_start = list(os.getloadavg())
     scene = build_scene(req.dataset, req.view, req.width, req.height, req.data_dir)
-    if not req.mpiexec:  # every rank of this host builds the same scene again
-        per_rank = (launch.RANK_BYTES + scene.triangles_total * limits.BYTES_PER_TRIANGLE
-                    + len(scene.vertices) * limits.BYTES_PER_POINT + limits.screen_bytes(req.width, req.height))
-        limits.require(f"-P {req.P}: {req.P} MPI ranks, each with the scene", req.P * per_rank)
-    with tempfile.TemporaryDirectory(prefix="sortfirst-measure-") as tmp:
-        spec = {"dataset": req.dataset, "view": req.view, "width": req.width, "height": req.height,
-                "data_dir": req.data_dir, "algorithm": list(algorithms), "mesh": req.mesh,
-                "repeat": req.repeat, "seed": req.seed, "distribution": req.distribution,
-                "weights": predict.weights_for(req.workload, machine), "status_dir": tmp,
-                "image_out": image_out}
-        spec_path, out_path = Path(tmp) / "spec.json", Path(tmp) / "out.json"
-        spec_path.write_text(json.dumps(spec))
-        wall = launch.run("sortfirst.experiments.mpi.frame", [str(spec_path), str(out_path)], req.P,
-                          mpiexec=req.mpiexec, timeout=req.timeout, env=env, status_dir=tmp, cleanup=(tmp,))
-        out = json.loads(out_path.read_text())
+    out, wall = run_frames(scene, req, algorithms, predict.weights_for(req.workload, machine), env, image_out)
     load = {"start": load_start, "end": list(os.getloadavg())}  # 1, 5, 15 min: a shared host shows here
     rows = []
     for alg, got in zip(algorithms, out["results"]):

@@ -34,7 +34,8 @@ def prepare(scene, algorithm: str, P: int, mesh: int | None, workload: str, mach
     from sortfirst.experiments.runs.frames import frame_program
     ctx = WorkloadContext.from_scene(scene, WorkloadModel.from_machine(workload, machine))
     n = (default_mesh(scene.width, scene.height) if mesh is None else mesh) if get(algorithm).uses_mesh else None
-    d = decompose(algorithm, ctx, P, n, seed=seed, distribution=distribution)
+    # the records the frame migrates (program.primitive_bytes: 52 B on the host model)
+    d = decompose(algorithm, ctx, P, n, seed=seed, distribution=distribution, item_bytes=machine.primitive_bytes)
     if machine.curves and algorithm != "ORB-1D" and P > 1:
         _frame_sum_bytes(d.work, ctx, algorithm, n)
     counts = region_work(scene, d.owner, d.indptr, d.indices, P).true

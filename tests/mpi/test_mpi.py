@@ -26,8 +26,8 @@ def host_file(tmp_path_factory):
     """A host machine made by `sortfirst calibrate --host` on a tiny scene."""
     from sortfirst.experiments.cli import main
     path = tmp_path_factory.mktemp("host") / "host.yaml"
-    code = main(["calibrate", "--host", "--host-dataset", "synthetic:dims=24x24x24,seed=1", "--regions", "16", "--repeat", "2",
-                 "--out", str(path), "--json"])
+    code = main(["calibrate", "--host", "--host-dataset", "synthetic:dims=24x24x24,seed=1", "--host-views", "1", "2",
+                 "--regions", "16", "--repeat", "2", "--out", str(path), "--json"])
     assert code == 0
     return path
 
@@ -302,3 +302,78 @@ def test_render_fit_keeping_alpha_t():
     assert x == pytest.approx([0, 2, 3], abs=1e-9)
     x = nnls(A, 3 * X[:, 1] - 0.5 * X[:, 0] + 400, keep=1)
     assert x == pytest.approx([400, -0.5, 3], rel=1e-9)
+
+
+def test_render_fit_recovers_exact_render_costs():
+    """Exact region times t = c0 + a_T N_T + a_S N_S + a_P N_P: the render fit of the calibration
+    frames returns those coefficients and zero residuals."""
+    from sortfirst.experiments.mpi.kernels import fit_render
+    rng = np.random.default_rng(1)
+    X = rng.uniform([1e3, 1e4, 1e5], [1e5, 1e6, 1e7], size=(40, 3))
+    truth = (2e-4, 3e-7, 4e-8, 1.5e-8)
+    t = truth[0] + X @ np.array(truth[1:])
+    fit = fit_render([(float(s), tuple(x)) for s, x in zip(t, X)])
+    got = (fit["c0"], fit["render_triangle"], fit["render_span"], fit["render_pixel"])
+    assert got == pytest.approx(truth, rel=1e-6)
+    assert fit["samples"] == 40 and fit["max_rel_residual"] < 1e-9
+
+
+def test_host_render_costs_and_kernels_come_from_the_mpi_frames(host_file):
+    """calibrate --host prices the render from the ranks' regions of the calibration frames and
+    fits every kernel that a frame of a Table 1 algorithm (ORB-1D apart) runs."""
+    import yaml
+
+    from sortfirst.algorithms.catalog import TABLE1
+    doc = yaml.safe_load(host_file.read_text())
+    src = {a.split(":", 1)[0]: a for a in doc["assumptions"]}
+    for op in ("render_triangle", "render_span", "render_pixel"):
+        assert "rank regions of the MPI frames" in src[op] and "views 1, 2 (" in src[op]  # the fixture's --host-views
+    named = {f"subdivide:{a}" for a in TABLE1 if a != "ORB-1D"} | {"fill:rows", "fill:iah", "classify:1d", "classify:mesh"}
+    assert named <= set(doc["kernels"]), named - set(doc["kernels"])
+
+
+def test_frame_samples_take_the_measured_migration_off_t_r(host_file):
+    """frame_samples on a hand-made frame result: one sample per rank and decomposition phase with
+    that rank's median CPU seconds (T_R minus the migration at the host's measured curve), the
+    work log's counts of that rank, and a render sample per rank that renders; ORB-1D's frame gives
+    render samples only."""
+    from sortfirst.algorithms.scene.build import build_scene
+    from sortfirst.core.workcounts import Compute, Exchange
+    from sortfirst.experiments.mpi import predict
+    from sortfirst.experiments.mpi.kernels import PHASES, frame_samples
+    from sortfirst.machine_models.spec import load_machine
+    from sortfirst.simulator.pricing import exchange_bytes, measured_exchange
+    m = load_machine(str(host_file))
+    sc = build_scene(DATASET, "1", W, H)
+    P = 2
+    cpu = [{"T_WL": 0.01 * (r + 1), "T_S": 0.02, "T_R": 0.05 + r, "T_render": 0.3 + r} for r in range(P)]
+    ranks = [{"times": [{"cpu": dict(c)} for _ in range(3)], "counts": {}} for c in cpu]
+    results = [{"algorithm": "OHD", "ranks": ranks}, {"algorithm": "ORB-1D", "ranks": ranks}]
+    samples, renders = frame_samples(sc, results, P, "count", m)
+    d, counts, _ = predict.prepare(sc, "OHD", P, None, "count", m)
+    ex = [s for s in d.work.steps if isinstance(s, Exchange) and s.phase == "T_R"]
+    assert ex and all(s.item_bytes == m.primitive_bytes for s in ex)  # the frame's 52-byte record
+    comm = sum(measured_exchange(exchange_bytes(s, 0, P), m) for s in ex)
+    from sortfirst.algorithms.workload.context import WorkloadContext
+    held = np.bincount(WorkloadContext.from_scene(sc).home_for(P, "block", 0), minlength=P)  # each rank's boxes
+    fills = [s for s in d.work.steps if isinstance(s, Compute) and s.phase in ("T_WL", "T_R")]
+    assert fills and all(np.array_equal(s.boxes, held) for s in fills)  # the fill and the classification read them
+    assert len(samples) == P * len(PHASES)
+    for k, (ph, t, steps) in enumerate(samples):
+        r = k // len(PHASES)
+        assert t == pytest.approx(max(cpu[r][ph] - (comm if ph == "T_R" else 0.0), 0.0), abs=1e-15)
+        want = [(s.kernel, {op: float(v[r]) for op, v in s.kernel_counts().items()},
+                 float(held[r]) if s.boxes is not None else 0.0)
+                for s in d.work.steps if isinstance(s, Compute) and s.phase == ph]
+        assert steps == want
+    _, counts_orb, _ = predict.prepare(sc, "ORB-1D", P, None, "count", m)
+    assert renders == [(cpu[r]["T_render"], tuple(float(c) for c in cn[r]))
+                       for cn in (counts, counts_orb) for r in range(P) if cn[r][0] > 0]
+
+
+@pytest.mark.parametrize("views,needle", [(["9"], "unknown view 9"), (["1", "1"], "--host-views 1 1: a view is given twice")])
+def test_calibrate_host_refuses_bad_views_before_any_work(cli, tmp_path, views, needle):
+    out = tmp_path / "host.yaml"
+    code, _, err = cli("calibrate", "--host", "--host-views", *views, "--out", str(out), as_json=False)
+    assert code == 2 and needle in err and len(err.strip().splitlines()) == 1, err
+    assert not out.exists()  # refused before any measurement

@@ -53,8 +53,9 @@ def vocabulary_table() -> str:
             for op, (meaning, symbol) in VOCABULARY.items()]
     out += ["", "Phases, in program order: " + ", ".join(f"`{p}`" for p in PHASES) + ".", "",
             "Kernels (`Compute.kernel`): a machine that prices kernels (the `host` model) prices each "
-            "op of a step at its kernel's own price plus the kernel's fixed cost per call; every op may "
-            "depend on the kernel there.", "", "| kernel | what it runs |", "|---|---|"]
+            "op of a step at its kernel's own price plus the kernel's fixed cost per call (`call`) and "
+            "per bounding box it reads (`box`, `Compute.boxes`: work the paper counts no operation for); "
+            "every op may depend on the kernel there.", "", "| kernel | what it runs |", "|---|---|"]
     out += [f"| `{k}` | {what} |" for k, what in KERNELS.items()]
     return "\n".join(out)
 

@@ -193,7 +193,7 @@ def host_machine(net: dict, costs: dict[str, tuple[float, str]], nodes: int | No
             "nodes: one rank per core; more ranks (oversubscribed) are predicted as if each had its own core",
             f"program.primitive_bytes: {4 * RECORD_WORDS}, the record the MPI frame migrates (experiments/mpi/frame.py)",
             "kernels: every kernel a phase of the MPI frame runs, timed inside the MPI frame on the calibration "
-            "views (experiments/mpi/kernels.py), t = call + sum price_op x count_op by NNLS per kernel; they price "
+            "views (experiments/mpi/kernels.py), t = call + box x boxes + sum price_op x count_op by NNLS per kernel; they price "
             "the counts the kernels did (Compute.kernel_counts)",
             "collective_curves: MPI Allreduce (float64) and the frame's Alltoall + Alltoallv of 52-byte records, "
             "slowest rank between barriers, median, against bytes per rank at each measured P "

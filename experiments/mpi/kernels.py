@@ -122,6 +122,8 @@ def fit_kernels(samples, machine) -> tuple[dict, dict]:
                 solo.setdefault(k, []).append((max(t_k, 0.0), t_all, per[k]))
             else:
                 rest.append((t, t_all, per))
+        if not solo and not rest:  # every kernel of the remaining phases is priced
+            break
         if not solo:  # kernels that only ever run together: the first of them takes the time
             t, t_all, per = rest[0]
             k = sorted(k for k in per if k not in prices)[0]

@@ -377,3 +377,30 @@ def test_calibrate_host_refuses_bad_views_before_any_work(cli, tmp_path, views, 
     code, _, err = cli("calibrate", "--host", "--host-views", *views, "--out", str(out), as_json=False)
     assert code == 2 and needle in err and len(err.strip().splitlines()) == 1, err
     assert not out.exists()  # refused before any measurement
+
+
+def test_kernel_fit_recovers_call_box_and_op_prices():
+    """Exact phase times t = call + box x boxes + scale x (ops at the machine's prices) for one kernel,
+    and a second kernel in the same phase: fit_kernels returns both kernels' three numbers."""
+    from types import SimpleNamespace
+
+    from sortfirst.experiments.mpi.kernels import fit_kernels
+    price = {"array_inc": 2e-9, "psum_add": 1e-9, "table_lookup": 3e-9}
+    machine = SimpleNamespace(cost=price.__getitem__)
+    rng = np.random.default_rng(2)
+    samples = []
+    for _ in range(12):
+        boxes, inc = float(rng.integers(1_000, 200_000)), float(rng.integers(10_000, 10_000_000))
+        fill = {"array_inc": inc, "psum_add": 524_288.0}
+        t_fill = 3e-3 + 1.5e-8 * boxes + 0.4 * (inc * 2e-9 + 524_288 * 1e-9)
+        samples.append(("T_WL", t_fill, [("fill:iah", fill, boxes)]))
+        look = float(rng.integers(1_000, 100_000))
+        t_cls = 1e-3 + 2.0 * look * 3e-9
+        samples.append(("T_R", t_cls, [("classify:1d", {"table_lookup": look}, 0.0)]))
+        samples.append(("T_S", t_fill + t_cls, [("fill:iah", fill, boxes), ("classify:1d", {"table_lookup": look}, 0.0)]))
+    prices, fit = fit_kernels(samples, machine)
+    assert fit["fill:iah"]["call_s"] == pytest.approx(3e-3, rel=1e-6)
+    assert fit["fill:iah"]["box_s"] == pytest.approx(1.5e-8, rel=1e-6)
+    assert prices["fill:iah"]["array_inc"] == pytest.approx(0.4 * 2e-9, rel=1e-6)
+    assert prices["classify:1d"]["table_lookup"] == pytest.approx(2.0 * 3e-9, rel=1e-6)
+    assert "box" not in prices["classify:1d"] and fit["classify:1d"]["max_rel_residual"] < 1e-6

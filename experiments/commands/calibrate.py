@@ -20,7 +20,9 @@ def add_arguments(p) -> None:
     p.add_argument("--machine", default=DEFAULT_MACHINE, metavar="NAME|FILE.yaml", help=f"base machine (default {DEFAULT_MACHINE})")
     p.add_argument("--data-dir", default=None, help="folder with the real PLOT3D files")
     p.add_argument("--regions", type=int, default=64, help="regions timed for the regression (default 64)")
-    p.add_argument("--repeat", type=int, default=3, help="timings per region, best kept (default 3)")
+    p.add_argument("--repeat", type=int, default=3,
+                   help="timings per region, best kept (default 3); --host: also the timed MPI frames per "
+                        "algorithm of the calibration, median kept")
     p.add_argument("--seed", type=int, default=0, help="seed of the random regions")
     p.add_argument("--check", nargs="*", default=["OHD"], metavar="A",
                    help="algorithms whose simulated decomposition overhead is compared with the paper (P=16)")

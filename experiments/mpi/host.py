@@ -237,10 +237,13 @@ def calibrate_host(args, out_path: Path | None = None) -> dict:
         parse_view(v)  # a view that is not one: exit 2 naming it, before any work
     if len(set(views)) < len(views):
         raise InputError(f"--host-views {' '.join(views)}: a view is given twice")
+    from sortfirst.algorithms.scene.views import check_screen
+    W, H = args.host_width, args.host_height
+    check_screen(W, H)  # a screen that cannot be one: exit 2, before any work
     ranks = calibration_ranks(launch.host_cores() if not args.mpiexec else 4)
     for P in ranks:  # the calibration frames (oversubscribed only on a 1-core host), before any work
         launch.check_ranks(P, oversubscribe=True, mpiexec=args.mpiexec)
-    scene = build_scene(args.host_dataset, views[0], 512, 512, args.data_dir)
+    scene = build_scene(args.host_dataset, views[0], W, H, args.data_dir)
     net = measure_network(args.host_ranks, mpiexec=args.mpiexec, curve_ranks=(2, 4))
     costs = host_operation_costs(scene, args.regions, args.repeat, args.seed)
     if costs["render_triangle"][0] <= 0:
@@ -249,15 +252,19 @@ def calibrate_host(args, out_path: Path | None = None) -> dict:
     # what prices the calibration frames' communication and gives their weighted model its alphas
     base = validate(host_machine(net, costs), "host")
     kernels, fit, render = host_kernel_prices(args.host_dataset, views, list(TABLE1), base, ranks,
-                                              repeat=max(2, args.repeat), data_dir=args.data_dir,
-                                              mpiexec=args.mpiexec)
+                                              repeat=args.repeat, data_dir=args.data_dir,
+                                              mpiexec=args.mpiexec, size=(W, H))
     if render["render_triangle"] > 0:  # the render as the frame runs it replaces the regression's
         where = (f"{render['samples']} rank regions of the MPI frames of {args.host_dataset} views "
                  f"{', '.join(views)} (P = {', '.join(map(str, ranks))}, every algorithm, both models; "
-                 f"CPU seconds, median of {max(2, args.repeat)} frames), NNLS of t = c0 + aT N_T + aS N_S + aP N_P "
+                 f"{W} x {H}; CPU seconds, median of {args.repeat} frames), NNLS of t = c0 + aT N_T + aS N_S + aP N_P "
                  f"on relative residuals (c0 = {render['c0']:.3g} s not priced; median residual "
                  f"{render['median_rel_residual']:.2f}), unscaled")
         costs = {**costs, **{op: (render[op], where) for op in ("render_triangle", "render_span", "render_pixel")}}
+    else:  # regions too small to separate the terms (a tiny scene): the region regression stays, and says so
+        costs = {**costs, **{op: (costs[op][0], costs[op][1] + f"; the {render['samples']} rank regions of the "
+                                  "calibration frames gave no fit with aT > 0")
+                             for op in ("render_triangle", "render_span", "render_pixel")}}
     doc = host_machine(net, costs, kernels=kernels, kernel_fit=fit)
     write_machine(path, doc)
     return {"written": str(path), "machine": doc["name"], "description": doc["description"],

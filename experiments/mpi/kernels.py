@@ -165,22 +165,23 @@ def fit_render(renders) -> dict:
 
 def host_kernel_prices(dataset: str, views, algorithms, machine, ranks=(2,), repeat: int = 3,
                        data_dir: str | None = None, mpiexec: str | None = None, timeout: float = 600,
-                       progress=None) -> tuple[dict, dict, dict]:
+                       progress=None, size: tuple[int, int] = (512, 512)) -> tuple[dict, dict, dict]:
     """Run the MPI frame on the calibration scenes and fit every kernel's prices and the render's:
     ({kernel: {price: seconds}}, {kernel: fit summary}, the render fit (fit_render)).
     `machine`: the host model so far (micro-benchmarked op prices, measured collective curves, the
-    weighted model's alphas)."""
+    weighted model's alphas); `size`: the frames' screen (W, H)."""
     from sortfirst.algorithms.scene.build import build_scene
     from . import predict
     from .frame_runs import Request, run_frames
     samples, renders = [], []
     for view in views:
-        scene = build_scene(dataset, view, 512, 512, data_dir)
+        scene = build_scene(dataset, view, size[0], size[1], data_dir)
         for workload in ("count", "weighted"):
             for P in ranks:
                 if progress:
                     progress(f"{dataset} view {view} {workload} P={P}: MPI frames of {len(algorithms)} algorithms")
-                req = Request(dataset, view, P=P, workload=workload, repeat=repeat, data_dir=data_dir,
+                req = Request(dataset, view, P=P, workload=workload, repeat=repeat, width=size[0], height=size[1],
+                              data_dir=data_dir,
                               mpiexec=mpiexec, timeout=timeout, oversubscribe=True)
                 out, _ = run_frames(scene, req, list(algorithms), predict.weights_for(workload, machine))
                 s, r = frame_samples(scene, out["results"], P, workload, machine)

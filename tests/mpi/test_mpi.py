@@ -27,7 +27,8 @@ def host_file(tmp_path_factory):
     from sortfirst.experiments.cli import main
     path = tmp_path_factory.mktemp("host") / "host.yaml"
     code = main(["calibrate", "--host", "--host-dataset", "synthetic:dims=24x24x24,seed=1", "--host-views", "1", "2",
-                 "--regions", "16", "--repeat", "2", "--out", str(path), "--json"])
+                 "--host-width", "128", "--host-height", "128", "--regions", "16", "--repeat", "2",
+                 "--out", str(path), "--json"])
     assert code == 0
     return path
 
@@ -404,3 +405,10 @@ def test_kernel_fit_recovers_call_box_and_op_prices():
     assert prices["fill:iah"]["array_inc"] == pytest.approx(0.4 * 2e-9, rel=1e-6)
     assert prices["classify:1d"]["table_lookup"] == pytest.approx(2.0 * 3e-9, rel=1e-6)
     assert "box" not in prices["classify:1d"] and fit["classify:1d"]["max_rel_residual"] < 1e-6
+
+
+def test_calibrate_host_refuses_a_bad_screen_before_any_work(cli, tmp_path):
+    out = tmp_path / "host.yaml"
+    code, _, err = cli("calibrate", "--host", "--host-width", "0", "--out", str(out), as_json=False)
+    assert code == 2 and "screen width 0" in err and len(err.strip().splitlines()) == 1, err
+    assert not out.exists()

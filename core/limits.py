@@ -40,6 +40,9 @@ MAX_WORKERS = 64       # local worker processes of `sortfirst run`
 WORKER_BYTES = 200_000_000
 MAX_SEED = 2**31 - 1   # METIS (GPD) takes the seed as a C int; every other generator accepts it
 MAX_RUNS = 20_000      # runs of one sweep without --force (the full reproduction has 3,600)
+# timings of one measurement (calibrate --repeat / --unit-repeats, measure --repeat: every rank keeps
+# each timed frame's phase times until it reports); the defaults are 3 and 15
+MAX_REPEAT = 1_000
 # YAML inputs (config, machine, transfer function, a KEY=VALUE override): the largest bundled
 # file is a few kB and a 65,536-node link graph written out in YAML is ~5 MB; PyYAML's node graph
 # costs about 50 bytes per byte of text (a 66 MB file parses to ~3 GB), priced against the budget.

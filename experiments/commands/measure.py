@@ -47,8 +47,9 @@ def run(args) -> dict:
     from sortfirst.experiments.mpi.measure import Request, measure
 
     check_decomp_args(args)
-    if args.repeat < 1:
-        raise InputError(f"--repeat {args.repeat}: must be >= 1")
+    from sortfirst.core.limits import MAX_REPEAT
+    if not 1 <= args.repeat <= MAX_REPEAT:
+        raise InputError(f"--repeat {args.repeat}: must be in 1..{MAX_REPEAT:,}")
     if not 0 < args.timeout <= MAX_TIMEOUT_S:
         raise InputError(f"--timeout {args.timeout}: must be in (0, {MAX_TIMEOUT_S:g}] seconds")
     from sortfirst.experiments.mpi.launch import check_ranks

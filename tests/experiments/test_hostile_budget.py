@@ -150,6 +150,8 @@ def test_a_launch_failure_names_P_and_at_most_a_few_ranks(tmp_path):
     (["calibrate", "--regions", "1000000000"], "--regions 1000000000: at most 10,000"),
     (["calibrate", "--repeat", "1000000000"], "--repeat 1000000000: at most 1,000"),
     (["calibrate", "--unit-repeats", "1000000000"], "--unit-repeats 1000000000: at most 1,000"),
+    (["measure", TINY, "--algorithm", "OHD", "-P", "1", "--repeat", "1000000000"],
+     "--repeat 1000000000: must be in 1..1,000"),
     (["calibrate", "--seed", "-1"], "--seed -1: must be an integer in 0..2147483647"),
     (["decompose", TINY, "--algorithm", "RD", "-P", "2", "--width", "16", "--height", "16",
       "--restarts", "1000000000"], "--restarts 1000000000: must be in 0..1000"),
@@ -400,8 +402,8 @@ def test_measure_killed_with_minus_9_leaves_no_process_or_folder(tmp_path):
     tmp.mkdir()
     env = dict(os.environ, TMPDIR=str(tmp), SORTFIRST_TEST_TAG=tag, NUMBA_NUM_THREADS="1")
     p = subprocess.Popen([sys.executable, "-m", "sortfirst.experiments.cli", "measure", TINY, "--algorithm",
-                          "OHD", "-P", "2", "--oversubscribe", "--machine", "parsytec-cc", "--width", "16",
-                          "--height", "16", "--repeat", "1000000", "--timeout", "600"], env=env,
+                          "OHD", "-P", "2", "--oversubscribe", "--machine", "parsytec-cc", "--width", "64",
+                          "--height", "64", "--repeat", "1000", "--timeout", "600"], env=env,
                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
     def tagged() -> list[int]:

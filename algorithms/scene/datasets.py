@@ -390,6 +390,10 @@ def _existing(path: Path, spec: str, what: str) -> Path:
     if "," in body and Path(body.split("=", 1)[-1] if what != "mesh" else body).expanduser().is_file():
         raise InputError(f"{what} file not found: {path} (a file path must not contain ','; rename "
                          f"the file or link it under a name without one)")
+    if path.is_dir():
+        raise InputError(f"{what} file {path} is a folder, not a file")
+    if path.exists():  # a device, a pipe, a socket: no size to price, nothing to read twice
+        raise InputError(f"{what} file {path} is not a regular file")
     raise InputError(f"{what} file not found: {path}")
 
 

@@ -248,12 +248,15 @@ def _bad_files(tmp_path):
     hp, hc = _hanging()
     out["hanging"] = (write(tmp_path / "h.vtu", hp, hc), "6 unmatched face")
     out["missing"] = (f"mesh:{tmp_path / 'nope.vtu'}", "file not found")
+    out["folder"] = (f"mesh:{tmp_path}", "is a folder, not a file")
+    out["device"] = ("mesh:/dev/zero", "/dev/zero is not a regular file")  # endless: never read
     out["bad param"] = (f"mesh:{tmp_path / 'u.vtu'},colour=red", "unknown mesh parameter")
     return out
 
 
 @pytest.mark.parametrize("case", ["not a mesh", "unknown format", "surface only", "nan", "inverted",
-                                  "degenerate", "unknown scalar", "hanging", "missing", "bad param"])
+                                  "degenerate", "unknown scalar", "hanging", "missing", "folder", "device",
+                                  "bad param"])
 def test_bad_mesh_files_exit_2(tmp_path, cli, case):
     spec, msg = _bad_files(tmp_path)[case]
     code, out, err = cli("stats", spec)

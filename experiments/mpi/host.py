@@ -40,8 +40,9 @@ def cpu_description() -> dict:
     return {"model": model, "cores": os.cpu_count() or 1}
 
 
-# the code the host prices describe: the kernels, the frame that runs them, and their timing
-KERNEL_SOURCES = ("algorithms", "experiments/mpi/frame.py", "experiments/mpi/orb1d.py", "experiments/mpi/spy.py")
+# the code the host prices describe: the kernels, the frame that runs them, their timing and the fit
+KERNEL_SOURCES = ("algorithms", "experiments/mpi/frame.py", "experiments/mpi/orb1d.py", "experiments/mpi/spy.py",
+                  "experiments/mpi/kernels.py")
 
 
 def kernels_digest() -> str:

@@ -1,8 +1,9 @@
 """`python -m sortfirst.experiments.warm [--quickstart]`: load numba kernels into numba's on-disk
 cache (core/jit_cache.py), compiling the missing ones, so that later commands do not pay the
-compilation. Without options: every kernel of the package (`make install`). `--quickstart`: only
-those the quick start uses (its algorithms, network and region counts), in two processes at once
-(`make run`); any other kernel compiles on first use, with the compile notice.
+compilation. Both forms compile in two processes at once. Without options: every kernel of the
+package (`make install`, `make test`). `--quickstart`: only those the quick start uses (its
+algorithms, network and region counts; `make run`); any other kernel compiles on first use, with
+the compile notice.
 
 The kernels are reached through the real code paths, on a tiny synthetic scene: every Table 1
 algorithm at P = 2 and 4 with both workload models, the exact and bounding-box region counts,
@@ -48,35 +49,17 @@ class _Counter:
         event.unregister("numba:compile", self.listener)
 
 
-def warm() -> dict:
-    """Load or compile every kernel; {'seconds', 'compiled': [kernel names], 'cache_dir'}."""
-    from sortfirst.core import jit_cache
-    t0 = time.perf_counter()
-    counter = _Counter().install()
-    try:
-        from sortfirst.algorithms.catalog import EXTRAS, TABLE1
-        from sortfirst.algorithms.render.renderer import warm_up
-        from sortfirst.experiments.runs.pipeline import Settings, evaluate_group
-        warm_up()
-        runs = [{"dataset": DATASET, "view": "0", "algorithm": a, "P": P, "mesh": MESH, "workload": wl,
-                 "machine": "auto", "overrides": {}}
-                for a in TABLE1 + EXTRAS for P in (2, 4) for wl in ("count", "weighted")]
-        from sortfirst.simulator.networks import NETWORKS
-        one = [r for r in runs if r["P"] == 2 and r["workload"] == "count"][:1]
-        modes = ("exact", "bbox", "full")  # the renderer's count modes, one per model in turn
-        for i, network in enumerate(NETWORKS):  # every network model of the table
-            evaluate_group(Settings(SIZE, SIZE, network=network or DEFAULT_NETWORK, render_counts=modes[i % 3]), runs if i == 0 else one)
-    finally:
-        counter.remove()
-    return {"seconds": time.perf_counter() - t0, "compiled": counter.compiled,
-            "cache_dir": str(jit_cache.cache_dir())}
+# the renderer's region-count modes, one per network model in turn (every_model)
+COUNT_MODES = ("exact", "bbox", "full")
 
 
 def warm_some(algorithms: list[str], network: str | None = None, counts: str = "exact",
-              decompose_only: bool = False) -> dict:
+              decompose_only: bool = False, every_model: bool = False) -> dict:
     """Load or compile the kernels of `algorithms` at P = 2 and 4 with both workload models: the
     whole pipeline (scene, decomposition, region counts, the network) or, `decompose_only`, the
-    scene and the decompositions alone (another process does the rest at the same time)."""
+    scene and the decompositions alone (another process does the rest at the same time).
+    `every_model` (with the pipeline): also the renderer (both interpolations, one and two
+    threads) and one run through every network model, each with a region-count mode in turn."""
     from sortfirst.core import jit_cache
     t0 = time.perf_counter()
     counter = _Counter().install()
@@ -94,7 +77,14 @@ def warm_some(algorithms: list[str], network: str | None = None, counts: str = "
             runs = [{"dataset": DATASET, "view": "0", "algorithm": a, "P": P, "mesh": MESH, "workload": wl,
                      "machine": "auto", "overrides": {}}
                     for a in algorithms for P in (2, 4) for wl in ("count", "weighted")]
+            if every_model:
+                from sortfirst.algorithms.render.renderer import warm_up
+                warm_up()
             evaluate_group(Settings(SIZE, SIZE, network=network, render_counts=counts), runs)
+            if every_model:
+                from sortfirst.simulator.networks import NETWORKS
+                for i, name in enumerate(NETWORKS):
+                    evaluate_group(Settings(SIZE, SIZE, network=name, render_counts=COUNT_MODES[i % 3]), runs[:1])
     finally:
         counter.remove()
     return {"seconds": time.perf_counter() - t0, "compiled": counter.compiled,
@@ -110,19 +100,22 @@ def quickstart_needs() -> tuple[list[str], str, str]:
 
 
 # decomposition kernels first to the second process: the first also compiles the scene, region
-# counts and network kernels every row needs (sets measured by benchmarks/timing/bench_make_run.py)
+# counts and network kernels every row needs (sets measured by benchmarks/timing/bench_make_run.py;
+# with every_model, about 25 s of compilation against 18 s on 2 idle cores)
 PIPELINE_SHARE = 2
 
 
-def warm_parallel(algorithms: list[str], network: str, counts: str) -> dict:
+def warm_parallel(algorithms: list[str], network: str, counts: str, every_model: bool = False) -> dict:
     """warm_some in two processes at once: the full pipeline for the first PIPELINE_SHARE
-    algorithms, the decompositions alone for the others; {'seconds', 'compiled', 'cache_dir'}."""
+    algorithms (and `every_model`), the decompositions alone for the others;
+    {'seconds', 'compiled', 'cache_dir'}."""
     import json
     import subprocess
     t0 = time.perf_counter()
     first, second = algorithms[:PIPELINE_SHARE], algorithms[PIPELINE_SHARE:]
     cmd = [sys.executable, "-m", "sortfirst.experiments.warm", "--json", "--network", network, "--counts", counts]
-    procs = [subprocess.Popen(cmd + ["--algorithms", ",".join(part)] + (["--decompose-only"] if i else []),
+    procs = [subprocess.Popen(cmd + ["--algorithms", ",".join(part)]
+                              + (["--decompose-only"] if i else ["--every-model"] if every_model else []),
                               stdout=subprocess.PIPE, text=True)
              for i, part in enumerate((first, second)) if part]
     compiled: list[str] = []
@@ -135,6 +128,14 @@ def warm_parallel(algorithms: list[str], network: str, counts: str) -> dict:
     return {"seconds": time.perf_counter() - t0, "compiled": compiled, "cache_dir": str(jit_cache.cache_dir())}
 
 
+def warm() -> dict:
+    """Load or compile every kernel of the package, in two processes (warm_parallel): every
+    algorithm, the renderer, every network model and region-count mode."""
+    from sortfirst.algorithms.catalog import EXTRAS, TABLE1
+    from sortfirst.simulator.networks import DEFAULT_NETWORK
+    return warm_parallel(list(TABLE1 + EXTRAS), DEFAULT_NETWORK, "exact", every_model=True)
+
+
 def main(argv: list[str] | None = None) -> int:
     import argparse
     import json
@@ -144,6 +145,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--network", default=None, help="default: the default network model")
     p.add_argument("--counts", default="exact")
     p.add_argument("--decompose-only", action="store_true")
+    p.add_argument("--every-model", action="store_true", help="also the renderer and every network model")
     p.add_argument("--json", action="store_true", help="the result as JSON on stdout")
     a = p.parse_args(argv)
     from sortfirst.experiments.runs import compile_notice
@@ -151,7 +153,7 @@ def main(argv: list[str] | None = None) -> int:
     if a.quickstart:
         r = warm_parallel(*quickstart_needs())
     elif a.algorithms:
-        r = warm_some(a.algorithms.split(","), a.network, a.counts, a.decompose_only)
+        r = warm_some(a.algorithms.split(","), a.network, a.counts, a.decompose_only, a.every_model)
     else:
         r = warm()
     if a.json:

@@ -47,8 +47,11 @@ def _best(fn, repeat: int) -> float:
 
 
 def phase_samples(scene, algorithm: str, P: int, workload: str, weights, mesh: int | None, repeat: int,
-                  spy) -> list[tuple[str, float, list[tuple[str, dict]]]]:
-    """[(phase, seconds, [(kernel, {op: count}) per Compute step])] for every rank of one frame."""
+                  spy, fills: dict | None = None) -> list[tuple[str, float, list[tuple[str, dict]]]]:
+    """[(phase, seconds, [(kernel, {op: count}) per Compute step])] for every rank of one frame.
+    `fills`: T_WL timings already taken, by (scene, model, arrays, mesh, P, rank): a rank's fill
+    is the same work for every algorithm that fills the same arrays (frame.array_family), so it
+    is timed once and its timing stands beside each such algorithm's counts."""
     from sortfirst.algorithms.decompose.registry import decompose, default_mesh, get
     from sortfirst.algorithms.workload.context import WorkloadContext
     from sortfirst.algorithms.workload.model import WorkloadModel
@@ -58,7 +61,8 @@ def phase_samples(scene, algorithm: str, P: int, workload: str, weights, mesh: i
     ctx = WorkloadContext.from_scene(scene, model)
     n = (default_mesh(W, H) if mesh is None else mesh) if get(algorithm).uses_mesh else None
     family = frame.array_family(algorithm)
-    d = decompose(algorithm, ctx, P, n)
+    fills = {} if fills is None else fills
+    d = decompose(algorithm, ctx, P, n)  # also the warm-up of the timed subdivisions below
     out = []
 
     def steps(phase: str, r: int) -> list:
@@ -71,14 +75,16 @@ def phase_samples(scene, algorithm: str, P: int, workload: str, weights, mesh: i
         t0 = cpu_clock()
         decompose(algorithm, ctx, P, n)
         return cpu_clock() - t0 - spy.cpu_seconds
-    subdivide()
     t_s = min(subdivide() for _ in range(repeat))
     last = spy.last
     home = ctx.home_for(P, "block", 0)
     for r in range(P):
         rows = np.flatnonzero(home == r)
         boxes = np.ascontiguousarray(scene.bboxes[rows])
-        out.append(("T_WL", _best(lambda: frame.local_fill(boxes, W, H, model, family, n), repeat), steps("T_WL", r)))
+        key = (id(scene), model, family, n, P, r)
+        if key not in fills:
+            fills[key] = _best(lambda: frame.local_fill(boxes, W, H, model, family, n), repeat)
+        out.append(("T_WL", fills[key], steps("T_WL", r)))
         out.append(("T_S", t_s, steps("T_S", r)))
         spy.last = last
 
@@ -157,6 +163,7 @@ def host_kernel_prices(scenes, algorithms, Ps=(2, 4), repeat: int = 3, machine=N
     from .spy import ClassifierSpy
     spy = ClassifierSpy()
     samples = []
+    fills: dict = {}  # one timing per distinct T_WL fill (phase_samples)
     with one_thread():
         for sc in scenes:
             for workload in ("count", "weighted"):
@@ -167,5 +174,5 @@ def host_kernel_prices(scenes, algorithms, Ps=(2, 4), repeat: int = 3, machine=N
                         if progress:
                             progress(f"{sc.dataset} view {sc.view} {workload} {alg} P={P}")
                         samples += phase_samples(sc, alg, P, workload, weights if workload == "weighted" else None,
-                                                 None, repeat, spy)
+                                                 None, repeat, spy, fills)
     return fit_kernels(samples, machine)

@@ -104,6 +104,18 @@ def _digest(key: str) -> str:
 
 def bounding_boxes(screen: np.ndarray, triangles: np.ndarray, width: int, height: int):
     """Unclipped inclusive boxes (T, 4) int64 and the mask of triangles overlapping the screen."""
+    if screen.dtype == np.float64 and screen.ndim == 2 and len(triangles) and triangles.ndim == 2 \
+            and triangles.shape[1] == 3 and triangles.dtype.kind in "iu":
+        # one pass in a kernel (raster.box_corners), the same values as the numpy form below, which
+        # gathers 3 coordinates per triangle into temporaries first (5x slower on 2M triangles)
+        tris = np.ascontiguousarray(triangles, dtype=np.int64)
+        if tris.min() < -len(screen) or tris.max() >= len(screen):
+            raise IndexError(f"triangle vertex index out of range for {len(screen)} vertices")
+        boxes = np.empty((len(tris), 4), dtype=np.int64)
+        on_screen = np.empty(len(tris), dtype=np.bool_)
+        raster.box_corners(np.ascontiguousarray(screen[:, 0]), np.ascontiguousarray(screen[:, 1]), tris,
+                           float(width), float(height), boxes, on_screen)
+        return boxes, on_screen
     x = screen[:, 0][triangles]
     y = screen[:, 1][triangles]
     xlo, xhi = x.min(1), x.max(1)

@@ -79,6 +79,49 @@ def span_at(x: np.ndarray, y: np.ndarray, i0: int, i1: int, i2: int, yc: float):
 
 
 @nb.njit(cache=True)
+def _nan_min3(a, b, c):
+    """min(a, b, c) as numpy's min reduction gives it: NaN if any is NaN."""
+    if a != a or b != b or c != c:
+        return np.nan
+    m = a
+    if b < m:
+        m = b
+    if c < m:
+        m = c
+    return m
+
+
+@nb.njit(cache=True)
+def _nan_max3(a, b, c):
+    if a != a or b != b or c != c:
+        return np.nan
+    m = a
+    if b > m:
+        m = b
+    if c > m:
+        m = c
+    return m
+
+
+@nb.njit(cache=True)
+def box_corners(vx, vy, tris, width, height, boxes, on_screen):
+    """scene.build.bounding_boxes of float64 vertices in one pass, each value as its numpy form
+    computes it: per triangle the min / max of its vertices' x and y, ceil(v - 0.5) (and - 1 for
+    the high corners) as int64, and whether the unclipped box overlaps the screen."""
+    for t in range(tris.shape[0]):
+        a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
+        xlo = _nan_min3(vx[a], vx[b], vx[c])
+        xhi = _nan_max3(vx[a], vx[b], vx[c])
+        ylo = _nan_min3(vy[a], vy[b], vy[c])
+        yhi = _nan_max3(vy[a], vy[b], vy[c])
+        boxes[t, 0] = np.int64(np.ceil(xlo - 0.5))
+        boxes[t, 1] = np.int64(np.ceil(ylo - 0.5))
+        boxes[t, 2] = np.int64(np.ceil(xhi - 0.5) - 1)
+        boxes[t, 3] = np.int64(np.ceil(yhi - 0.5) - 1)
+        on_screen[t] = (xhi > 0) & (xlo < width) & (yhi > 0) & (ylo < height)
+
+
+@nb.njit(cache=True)
 def _covered_counts(vx, vy, tris, bboxes, stop_at_first):
     n = tris.shape[0]
     out = np.zeros(n, dtype=np.int64)

@@ -130,3 +130,27 @@ def test_real_bluntfin_scene():
     assert s.triangles_total == 381_548
     assert s.B + s.culled_offscreen + s.culled_nopixel == s.triangles_total
     assert s.bboxes.dtype == np.int32 and s.bboxes.shape == (s.B, 4)
+
+
+def test_bounding_boxes_kernel_equals_the_numpy_gather():
+    """scene.build.bounding_boxes (one kernel pass, raster.box_corners) gives exactly the boxes and
+    on-screen mask of the numpy form (gather the 3 vertices, min / max, ceil(v - 0.5)), also for
+    half-pixel coordinates, NaN and infinite vertices and negative (wrapped) indices."""
+    from sortfirst.algorithms.scene.build import bounding_boxes
+    rng = np.random.default_rng(7)
+    s = rng.normal(100, 300, (2000, 3))
+    s[rng.integers(0, 2000, 100), 0] = rng.integers(-5, 400, 100) + 0.5
+    s[rng.integers(0, 2000, 100), 1] = rng.integers(-5, 300, 100) + 0.5
+    s[rng.integers(0, 2000, 20), 0] = np.nan
+    s[rng.integers(0, 2000, 20), 1] = np.inf
+    s[rng.integers(0, 2000, 20), 1] = -np.inf
+    tris = rng.integers(-2000, 2000, (20000, 3))
+    boxes, on = bounding_boxes(s, tris, 300, 200)
+    x, y = s[:, 0][tris], s[:, 1][tris]
+    xlo, xhi, ylo, yhi = x.min(1), x.max(1), y.min(1), y.max(1)
+    assert np.array_equal(on, (xhi > 0) & (xlo < 300) & (yhi > 0) & (ylo < 200)) and 0 < on.sum() < len(on)
+    fin = np.isfinite(np.stack([xlo, xhi, ylo, yhi], 1)).all(1)  # numpy's cast of NaN / inf is undefined
+    want = np.stack([np.ceil(xlo - 0.5), np.ceil(ylo - 0.5), np.ceil(xhi - 0.5) - 1, np.ceil(yhi - 0.5) - 1], 1)
+    assert boxes.dtype == np.int64 and np.array_equal(boxes[fin], want[fin].astype(np.int64))
+    with pytest.raises(IndexError):
+        bounding_boxes(s, np.array([[0, 1, 2000]]), 300, 200)

@@ -13,7 +13,8 @@ PIP_ENV := PYTHONWARNINGS="$${PYTHONWARNINGS:+$$PYTHONWARNINGS,}ignore:Editable 
 PIP := $(PIP_ENV) $(BIN)/pip install --quiet --no-compile --disable-pip-version-check
 
 .PHONY: run test test-random bench clean install docs-cli cc-costs reproduction sensitivity
-# test processes: one per core (pytest-xdist); a file's tests stay on one worker (its fixtures run once)
+# test processes: one per core (pytest-xdist); a file's tests stay on one worker (its fixtures run once),
+# dealt out in the order tests/conftest.py gives them (the longest files first)
 JOBS ?= auto
 
 # the package and its dependencies: all `make run` needs
@@ -37,11 +38,11 @@ run: $(STAMP)
 	@echo "quick-start results: results/quickstart/report.md"
 
 test: $(TEST_STAMP)
-	$(BIN)/python -m pytest -q -n $(JOBS) --dist loadfile --durations=15
+	$(BIN)/python -m pytest -q -n $(JOBS) --dist loadfile --no-loadscope-reorder --durations=15
 
 # the same suite with random hypothesis examples (run before a release; a failure prints its seed)
 test-random: $(TEST_STAMP)
-	SORTFIRST_HYPOTHESIS=random $(BIN)/python -m pytest -q -n $(JOBS) --dist loadfile --durations=15
+	SORTFIRST_HYPOTHESIS=random $(BIN)/python -m pytest -q -n $(JOBS) --dist loadfile --no-loadscope-reorder --durations=15
 
 bench: $(TEST_STAMP)
 	$(BIN)/python benchmarks/run_all.py

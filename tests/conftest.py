@@ -48,6 +48,27 @@ _HYPOTHESIS_PROFILE = "random" if _os.environ.get("SORTFIRST_HYPOTHESIS") == "ra
 _hsettings.load_profile(_HYPOTHESIS_PROFILE)
 
 
+# ---- the order files are dealt to the xdist workers (make test: --dist loadfile --no-loadscope-reorder) --
+# A file's tests run on one worker, and xdist deals the files out in collection order: the files of
+# tens of seconds go first (longest first; their times are in docs/architecture.md), so that the
+# short ones fill in behind them and the workers finish together, not one running a long file
+# alone at the end. The other files follow with the most tests first (xdist's own reorder).
+RUN_FIRST = ("tests/mpi/test_mpi.py", "tests/test_smoke.py", "tests/experiments/test_run_kill.py",
+             "tests/experiments/test_hostile_budget.py", "tests/experiments/test_runner.py",
+             "tests/test_wheel.py", "tests/experiments/test_paper_regression.py",
+             "tests/experiments/test_sweep_cache.py", "tests/simulator/test_maxplus.py",
+             "tests/decompose/test_jagged.py", "tests/experiments/test_snapshots.py")
+
+
+def pytest_collection_modifyitems(session, config, items):
+    files: dict[str, list] = {}
+    for item in items:
+        files.setdefault(item.nodeid.split("::", 1)[0], []).append(item)
+    rank = {f: i for i, f in enumerate(RUN_FIRST)}
+    order = sorted(files, key=lambda f: (rank.get(f, len(rank)), -len(files[f]) if f not in rank else 0))
+    items[:] = [item for f in order for item in files[f]]
+
+
 def pytest_report_header(config):
     return (f"hypothesis profile: {_HYPOTHESIS_PROFILE} "
             f"(derandomize={_HYPOTHESIS_PROFILE == 'ci'}; SORTFIRST_HYPOTHESIS=random for random examples)")

@@ -147,12 +147,17 @@ def test_group_counts_of_decompositions_made_outside_the_group_are_their_own():
     g = pipeline.Group(pipeline.Settings(W, H), SPEC, "0")
     ctx = g.context("count", load_machine("parsytec-cc"))
     kept = [g.decomposition(a, P, 16, ctx) for a in ("OHD", "HCD") for P in (3, 4, 6)]
-    for i in range(24):
-        d = reclassify(kept[i % len(kept)], ctx)
-        want = region_work(g.scene, d.owner, d.indptr, d.indices, d.P).true
-        assert np.array_equal(g.region_counts(d), want), i
-        del d
-        gc.collect()  # the decomposition is freed now, and its address free for the next one
+    gc.collect()
+    gc.freeze()  # every object made before the loop: not rescanned by each collection below
+    try:
+        for i in range(24):
+            d = reclassify(kept[i % len(kept)], ctx)
+            want = region_work(g.scene, d.owner, d.indptr, d.indices, d.P).true
+            assert np.array_equal(g.region_counts(d), want), i
+            del d
+            gc.collect()  # the decomposition is freed now, and its address free for the next one
+    finally:
+        gc.unfreeze()
 
 
 def test_a_group_drops_each_decomposition_after_its_last_run():

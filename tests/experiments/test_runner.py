@@ -30,6 +30,12 @@ outputs: {plots: [li_vs_P, times_vs_P], report: true}
 """
 
 
+# the backends compute the rows; the table's plots and report are the parent's, whatever the backend
+# (test_sweep_table_and_report checks them on the serial run): the backend runs make neither
+TABLE_ONLY = CONFIG.replace("outputs: {plots: [li_vs_P, times_vs_P], report: true}", "outputs: {plots: [], report: false}")
+assert TABLE_ONLY != CONFIG
+
+
 def _cfg(tmp_path, text=CONFIG, name="c.yaml"):
     p = tmp_path / name
     p.write_text(textwrap.dedent(text))
@@ -68,7 +74,7 @@ def test_sweep_table_and_report(serial):
 
 
 def test_deterministic_and_backends_agree(tmp_path, serial):
-    cfg = _cfg(tmp_path)
+    cfg = _cfg(tmp_path, TABLE_ONLY)
     run_config(cfg, tmp_path / "b", progress=False, backend="processes", workers=2)
     a = _det(pd.read_parquet(serial[0] / "table.parquet"))
     b = _det(pd.read_parquet(tmp_path / "b" / "table.parquet"))
@@ -77,7 +83,7 @@ def test_deterministic_and_backends_agree(tmp_path, serial):
 
 def test_dask_local_cluster_matches_serial(tmp_path, serial):
     import distributed  # a declared dependency (dask[distributed]): no skip
-    cfg = _cfg(tmp_path)
+    cfg = _cfg(tmp_path, TABLE_ONLY)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                                   dashboard_address=None) as cluster:
         assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")

@@ -202,10 +202,15 @@ def test_xfail_list_names_only_known_claims():
     assert set(TABLE_OF_FIGURE) == {c.figure for c in claims.CLAIMS}
 
 
+_VERDICTS: dict[str, dict] = {}  # table fixture -> every claim's verdict: claims.judge once per table
+
+
 @pytest.mark.parametrize("cid, fig", _claim_params())
 def test_section9_claim(request, cid, fig):
-    df = request.getfixturevalue(TABLE_OF_FIGURE[fig])
-    v = {x.id: x for x in claims.judge(df)}[cid]
+    table = TABLE_OF_FIGURE[fig]
+    if table not in _VERDICTS:
+        _VERDICTS[table] = {x.id: x for x in claims.judge(request.getfixturevalue(table))}
+    v = _VERDICTS[table][cid]
     print(f"VERDICT {cid} ({fig}, P {v.P_range[0]}..{v.P_range[1]}, tie {v.tie}"
           f"{', the tie decides' if v.tie_decided else ''}): {v.status}: {v.measured}")
     assert v.status != "not measured", f"{cid}: the reduced sweep cannot judge this claim {v.measured}"

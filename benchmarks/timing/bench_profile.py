@@ -102,7 +102,7 @@ def main() -> int:
             cfg.write_text("name: tiny\ndatasets: ['synthetic:dims=6x6x6,seed=0']\nviews: [0]\n"
                            "screen: {width: 48, height: 48}\nalgorithms: [OHD]\nP: [2]\nmesh: [16]\n"
                            "outputs: {report: false}\n")
-            _, top, _, _ = _profile("after", None, Path(d), cfg)
+            _, top, _, _ = _profile("after", None, Path(d), cfg, warm=False)  # nothing is timed: no warm-up run
             assert top
         return 0
     before_dir = before_copy(a.before) if not a.before_prof else None

@@ -29,6 +29,7 @@ NOT_MODELLED = ("wall_seconds", "sim_wall_seconds", "decomposition_seconds", "ev
 SMOKE = """name: smoke
 datasets: ["synthetic:dims=6x6x6,seed=0"]
 views: [0]
+algorithms: [OHD, ORB-I, OJD-E]
 P: [2, 4]
 workload: [count]
 screen: {width: 48, height: 48}

@@ -11,6 +11,10 @@ TEST_STAMP := $(VENV)/.installed-test
 # other warning and every error still show).
 PIP_ENV := PYTHONWARNINGS="$${PYTHONWARNINGS:+$$PYTHONWARNINGS,}ignore:Editable installation:UserWarning"
 PIP := $(PIP_ENV) $(BIN)/pip install --quiet --no-compile --disable-pip-version-check
+# The warm-up and the suite write Python's bytecode cache even where PYTHONDONTWRITEBYTECODE is set
+# (CI sets it): the suite starts dozens of Python processes (CLI runs, workers, MPI ranks), and with
+# no .pyc each re-parses numpy, pandas and numba, about 1.3 s of CPU per start (a minute in all).
+BYTECODE := PYTHONDONTWRITEBYTECODE=
 
 .PHONY: run test test-random bench clean install docs-cli cc-costs reproduction sensitivity
 # test processes: one per core (pytest-xdist); a file's tests stay on one worker (its fixtures run once),
@@ -26,7 +30,7 @@ $(STAMP): pyproject.toml
 # the test, Dask and MPI extras, and every numba kernel into the cache (two processes, ~25 s on 2 idle cores)
 $(TEST_STAMP): $(STAMP)
 	$(PIP) -e '.[test,dask,mpi]'
-	$(BIN)/python -m sortfirst.experiments.warm
+	$(BYTECODE) $(BIN)/python -m sortfirst.experiments.warm
 	touch $(TEST_STAMP)
 
 install: $(TEST_STAMP)
@@ -38,11 +42,11 @@ run: $(STAMP)
 	@echo "quick-start results: results/quickstart/report.md"
 
 test: $(TEST_STAMP)
-	$(BIN)/python -m pytest -q -n $(JOBS) --dist loadfile --no-loadscope-reorder --durations=15
+	$(BYTECODE) $(BIN)/python -m pytest -q -n $(JOBS) --dist loadfile --no-loadscope-reorder --durations=15
 
 # the same suite with random hypothesis examples (run before a release; a failure prints its seed)
 test-random: $(TEST_STAMP)
-	SORTFIRST_HYPOTHESIS=random $(BIN)/python -m pytest -q -n $(JOBS) --dist loadfile --no-loadscope-reorder --durations=15
+	SORTFIRST_HYPOTHESIS=random $(BYTECODE) $(BIN)/python -m pytest -q -n $(JOBS) --dist loadfile --no-loadscope-reorder --durations=15
 
 bench: $(TEST_STAMP)
 	$(BIN)/python benchmarks/run_all.py

@@ -27,7 +27,7 @@ $(STAMP): pyproject.toml
 	$(PIP) -e .
 	touch $(STAMP)
 
-# the test, Dask and MPI extras, and every numba kernel into the cache (two processes, ~25 s on 2 idle cores)
+# the test, Dask and MPI extras, and every numba kernel into the cache (two processes, 30-40 s on 2 cores)
 $(TEST_STAMP): $(STAMP)
 	$(PIP) -e '.[test,dask,mpi]'
 	$(BYTECODE) $(BIN)/python -m sortfirst.experiments.warm

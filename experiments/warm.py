@@ -101,7 +101,7 @@ def quickstart_needs() -> tuple[list[str], str, str]:
 
 # decomposition kernels first to the second process: the first also compiles the scene, region
 # counts and network kernels every row needs (sets measured by benchmarks/timing/bench_make_run.py;
-# with every_model, about 25 s of compilation against 18 s on 2 idle cores)
+# with every_model, about 25 s of CPU in the first process against 18 s in the second)
 PIPELINE_SHARE = 2
 
 

@@ -73,11 +73,17 @@ def _args(argv):
 
 def collect(a) -> list[dict]:
     from sortfirst.experiments.mpi.measure import Request, measure_all
+    from sortfirst.experiments.mpi.launch import host_cores
     rows = []
-    for ds in a.datasets:
-        for view in a.views:
-            for wl in a.workloads:
-                for P in a.P:
+    # the oversubscribed runs last: on this VM the frames after an oversubscribed run were measured
+    # up to 1.7x slower than the same frames before one (a P = 1 render of lox-post 0.69 against
+    # 0.40 s), which would be charged to the model of the runs with a core per rank
+    cores = host_cores()
+    order = [P for P in a.P if P <= cores] + [P for P in a.P if P > cores]
+    for P in order:
+        for ds in a.datasets:
+            for view in a.views:
+                for wl in a.workloads:
                     algs = a.algorithms if P > 1 else a.algorithms[:1]
                     req = Request(ds, view, P=P, workload=wl, repeat=a.repeat, width=a.width,
                                   height=a.height, data_dir=a.data_dir, machine=a.machine, timeout=3600,
@@ -134,9 +140,42 @@ def target_rows(rows: list[dict], cpu: bool = False) -> list[tuple]:
     return out
 
 
+def repeatability(rows: list[dict]) -> list[tuple]:
+    """The host's own spread: the P = 1 frame renders the same full screen in the count and the
+    weighted run of a (dataset, view) (the workload model decides nothing there), minutes apart.
+    [(dataset, view, count seconds, weighted seconds, |difference| / the smaller)], wall time."""
+    one = {(r["dataset"], r["view"], r["workload"]): r["measured"]["T_render"] for r in rows if r["P"] == 1}
+    out = []
+    for (ds, view, wl), t in sorted(one.items()):
+        other = one.get((ds, view, "weighted"))
+        if wl == "count" and other is not None and min(t, other) > 0:
+            out.append((ds, view, t, other, abs(t - other) / min(t, other)))
+    return out
+
+
+def repeatability_section(rows: list[dict]) -> list[str]:
+    """The doc's lines on the host's repeatability (none without a pair)."""
+    pairs = repeatability(rows)
+    if not pairs:
+        return []
+    out = []
+    out.append("### The host's repeatability (identical work, minutes apart)\n")
+    out.append("The P = 1 frame renders the same full screen in the count and the weighted run of a "
+               "dataset and view; the model predicts one time for both. How far apart the two "
+               "measurements are bounds what any prediction can be checked to on this host: median "
+               f"{100 * float(np.median([q[4] for q in pairs])):.1f}%, largest "
+               f"{100 * max(q[4] for q in pairs):.1f}%.\n")
+    out.append("| dataset | view | T_render, count run (s) | T_render, weighted run (s) | apart |")
+    out.append("|---|---|---:|---:|---:|")
+    out += [f"| {ds} | {v} | {a:.3f} | {b:.3f} | {100 * q:.1f}% |" for ds, v, a, b, q in pairs]
+    out.append("")
+    return out
+
+
 def tables(rows: list[dict]) -> str:
     out = []
     Ps = sorted({r["P"] for r in rows})
+    out += repeatability_section(rows)
     goals, goals_cpu = target_rows(rows), dict((w, (m, ok)) for w, m, _, ok in target_rows(rows, cpu=True))
     if goals:
         out.append("### Goals at P = 2 (median |error| over every frame)\n")

@@ -67,3 +67,17 @@ def test_goals_are_the_medians_of_wall_or_cpu_error(vm, cpu):
         assert got[f"{a} total"][0] == pytest.approx(med)
     text = vm.tables(rows)
     assert "median error (wall)" in text and "median error (CPU)" in text
+
+
+def test_repeatability_pairs_the_p1_renders_of_the_count_and_weighted_runs(vm):
+    """The host's spread is |count - weighted| / the smaller of each (dataset, view)'s P = 1 render,
+    computed here by hand; a view with only one of the two runs, and P = 2 rows, give no pair."""
+    def row(ds, view, wl, P, t):
+        return {"dataset": ds, "view": view, "workload": wl, "P": P, "measured": {"T_render": t}}
+    rows = [row("a", "0", "count", 1, 0.30), row("a", "0", "weighted", 1, 0.20), row("a", "3", "count", 1, 0.5),
+            row("b", "0", "weighted", 1, 0.40), row("b", "0", "count", 1, 0.44), row("b", "0", "count", 2, 9.0)]
+    got = vm.repeatability(rows)
+    assert [(d, v) for d, v, *_ in got] == [("a", "0"), ("b", "0")]
+    assert [q for *_, q in got] == pytest.approx([0.10 / 0.20, 0.04 / 0.40])
+    assert "median 30.0%, largest 50.0%" in "\n".join(vm.repeatability_section(rows))
+    assert vm.repeatability_section(rows[2:4]) == []

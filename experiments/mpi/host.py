@@ -252,7 +252,7 @@ def calibrate_host(args, out_path: Path | None = None) -> dict:
     # the model so far (micro-benchmarked ops, the region regression's render, measured curves):
     # what prices the calibration frames' communication and gives their weighted model its alphas
     base = validate(host_machine(net, costs), "host")
-    kernels, fit, render = host_kernel_prices(args.host_dataset, views, list(TABLE1), base, ranks,
+    kernels, fit, render, bb = host_kernel_prices(args.host_dataset, views, list(TABLE1), base, ranks,
                                               repeat=args.repeat, data_dir=args.data_dir,
                                               mpiexec=args.mpiexec, size=(W, H))
     if render["render_triangle"] > 0:  # the render as the frame runs it replaces the regression's
@@ -266,10 +266,14 @@ def calibrate_host(args, out_path: Path | None = None) -> dict:
         costs = {**costs, **{op: (costs[op][0], costs[op][1] + f"; the {render['samples']} rank regions of the "
                                   "calibration frames gave no fit with aT > 0")
                              for op in ("render_triangle", "render_span", "render_pixel")}}
+    if bb["bbox_create"]:  # T_BB as the frame runs it replaces the micro-benchmark's price
+        costs = {**costs, "bbox_create": (bb["bbox_create"], (
+            f"least squares on relative residuals of every rank's T_BB in the same MPI frames ({bb['samples']} "
+            f"samples, t = c x boxes created, median residual {bb['median_rel_residual']:.2f}), unscaled"))}
     doc = host_machine(net, costs, kernels=kernels, kernel_fit=fit)
     write_machine(path, doc)
     return {"written": str(path), "machine": doc["name"], "description": doc["description"],
             "nodes": doc["nodes"], "network": doc["network"], "costs": doc["costs"],
-            "kernels": doc.get("kernels", {}), "kernel_fit": fit, "render_fit": render,
+            "kernels": doc.get("kernels", {}), "kernel_fit": fit, "render_fit": render, "bbox_fit": bb,
             "collective_curves": doc.get("collective_curves", {}),
             "alltoall_MBps_per_rank": net["alltoall_MBps_per_rank"]}

@@ -28,6 +28,8 @@ subtracted).
 The render: t = c0 + a_T N_T + a_S N_S + a_P N_P over every rank's region of those frames (NNLS on
 relative residuals, a_T kept in the fit), the region's true counts beside its CPU seconds. c0 (the
 per-call set-up, under a millisecond) is reported, not priced: the model's render has no call cost.
+T_BB likewise: its price per box created is fitted to every rank's T_BB (the projection, the boxes,
+the culling and the scene's rows of its share of the triangle list, as the frame does them).
 
 ORB-1D's frame runs the distributed levels (orb1d.py), not one kernel per phase: its decomposition
 phases are priced per op; its renders are samples of the render fit like every other.
@@ -56,18 +58,20 @@ def _median_cpu(rank: dict, phase: str) -> float:
 
 
 def frame_samples(scene, results: list[dict], P: int, workload: str, machine, mesh: int | None = None,
-                  seed: int = 0, distribution: str = "block") -> tuple[list, list]:
+                  seed: int = 0, distribution: str = "block") -> tuple[list, list, list]:
     """From one MPI run (frame.py's results, one per algorithm): (kernel samples
     [(phase, seconds, [(kernel, {op: count}, boxes) per Compute step])] per rank and phase, render
-    samples [(seconds, (N_T, N_S, N_P))] per rank)."""
+    samples [(seconds, (N_T, N_S, N_P))] per rank, T_BB samples [(seconds, boxes created)] per rank)."""
     from sortfirst.simulator.pricing import exchange_bytes, measured_exchange
     from . import predict
-    samples, renders = [], []
+    samples, renders, bbs = [], [], []
     for got in results:
         alg = got["algorithm"]
         d, counts, _ = predict.prepare(scene, alg, P, mesh, workload, machine, seed, distribution)
         ranks = got["ranks"]
         for r, rank in enumerate(ranks):
+            if rank.get("counts", {}).get("bbox_created", 0) > 0:
+                bbs.append((_median_cpu(rank, "T_BB"), float(rank["counts"]["bbox_created"])))
             if int(counts[r][0]) > 0:
                 renders.append((_median_cpu(rank, "T_render"), tuple(float(c) for c in counts[r])))
         if alg in SKIP:
@@ -81,7 +85,7 @@ def frame_samples(scene, results: list[dict], P: int, workload: str, machine, me
                          for s in d.work.steps if isinstance(s, Compute) and s.phase == ph]
                 t = _median_cpu(rank, ph) - (comm if ph == "T_R" else 0.0)
                 samples.append((ph, max(t, 0.0), steps))
-    return samples, renders
+    return samples, renders, bbs
 
 
 def fit_kernels(samples, machine) -> tuple[dict, dict]:
@@ -163,17 +167,30 @@ def fit_render(renders) -> dict:
             "max_rel_residual": float(rel.max()) if len(t) else float("nan")}
 
 
+def fit_bbox(bbs) -> dict:
+    """T_BB's price per box created, t = c N (the model's T_BB has no fixed cost), by least squares
+    on relative residuals: {"bbox_create", "samples", "median_rel_residual"} (None: no sample)."""
+    t = np.array([s for s, _ in bbs], dtype=np.float64)
+    n = np.array([c for _, c in bbs], dtype=np.float64)
+    if not len(t) or not (n > 0).all():
+        return {"bbox_create": None, "samples": int(len(t)), "median_rel_residual": float("nan")}
+    w = 1.0 / np.maximum(t, 1e-9)  # minimise sum ((c n - t) / t)^2
+    c = float(np.sum(n * w * w * t) / np.sum((n * w) ** 2))
+    rel = np.abs(c * n - t) / np.maximum(t, 1e-9)
+    return {"bbox_create": c, "samples": int(len(t)), "median_rel_residual": float(np.median(rel))}
+
+
 def host_kernel_prices(dataset: str, views, algorithms, machine, ranks=(2,), repeat: int = 3,
                        data_dir: str | None = None, mpiexec: str | None = None, timeout: float = 600,
-                       progress=None, size: tuple[int, int] = (512, 512)) -> tuple[dict, dict, dict]:
+                       progress=None, size: tuple[int, int] = (512, 512)) -> tuple[dict, dict, dict, dict]:
     """Run the MPI frame on the calibration scenes and fit every kernel's prices and the render's:
-    ({kernel: {price: seconds}}, {kernel: fit summary}, the render fit (fit_render)).
+    ({kernel: {price: seconds}}, {kernel: fit summary}, the render fit (fit_render), T_BB's (fit_bbox)).
     `machine`: the host model so far (micro-benchmarked op prices, measured collective curves, the
     weighted model's alphas); `size`: the frames' screen (W, H)."""
     from sortfirst.algorithms.scene.build import build_scene
     from . import predict
     from .frame_runs import Request, run_frames
-    samples, renders = [], []
+    samples, renders, bbs = [], [], []
     for view in views:
         scene = build_scene(dataset, view, size[0], size[1], data_dir)
         for workload in ("count", "weighted"):
@@ -184,8 +201,9 @@ def host_kernel_prices(dataset: str, views, algorithms, machine, ranks=(2,), rep
                               data_dir=data_dir,
                               mpiexec=mpiexec, timeout=timeout, oversubscribe=True)
                 out, _ = run_frames(scene, req, list(algorithms), predict.weights_for(workload, machine))
-                s, r = frame_samples(scene, out["results"], P, workload, machine)
+                s, r, b = frame_samples(scene, out["results"], P, workload, machine)
                 samples += s
                 renders += r
+                bbs += b
     prices, summary = fit_kernels(samples, machine)
-    return prices, summary, fit_render(renders)
+    return prices, summary, fit_render(renders), fit_bbox(bbs)

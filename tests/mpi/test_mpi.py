@@ -27,7 +27,7 @@ def host_file(tmp_path_factory):
     from sortfirst.experiments.cli import main
     path = tmp_path_factory.mktemp("host") / "host.yaml"
     code = main(["calibrate", "--host", "--host-dataset", "synthetic:dims=24x24x24,seed=1", "--host-views", "1", "2",
-                 "--host-width", "128", "--host-height", "128", "--regions", "16", "--repeat", "2",
+                 "--host-width", "256", "--host-height", "256", "--regions", "16", "--repeat", "2",
                  "--out", str(path), "--json"])
     assert code == 0
     return path
@@ -319,6 +319,14 @@ def test_render_fit_recovers_exact_render_costs():
     assert fit["samples"] == 40 and fit["max_rel_residual"] < 1e-9
 
 
+def test_bbox_fit_recovers_an_exact_price_per_box():
+    from sortfirst.experiments.mpi.kernels import fit_bbox
+    n = np.array([1e3, 5e4, 2e5, 7e5])
+    fit = fit_bbox([(float(2.5e-8 * k), float(k)) for k in n])
+    assert fit["bbox_create"] == pytest.approx(2.5e-8, rel=1e-12) and fit["median_rel_residual"] < 1e-12
+    assert fit_bbox([])["bbox_create"] is None
+
+
 def test_host_render_costs_and_kernels_come_from_the_mpi_frames(host_file):
     """calibrate --host prices the render from the ranks' regions of the calibration frames and
     fits every kernel that a frame of a Table 1 algorithm (ORB-1D apart) runs."""
@@ -329,6 +337,7 @@ def test_host_render_costs_and_kernels_come_from_the_mpi_frames(host_file):
     src = {a.split(":", 1)[0]: a for a in doc["assumptions"]}
     for op in ("render_triangle", "render_span", "render_pixel"):
         assert "rank regions of the MPI frames" in src[op] and "views 1, 2 (" in src[op]  # the fixture's --host-views
+    assert "every rank's T_BB in the same MPI frames" in src["bbox_create"]
     named = {f"subdivide:{a}" for a in TABLE1 if a != "ORB-1D"} | {"fill:rows", "fill:iah", "classify:1d", "classify:mesh"}
     assert named <= set(doc["kernels"]), named - set(doc["kernels"])
 
@@ -347,10 +356,13 @@ def test_frame_samples_take_the_measured_migration_off_t_r(host_file):
     m = load_machine(str(host_file))
     sc = build_scene(DATASET, "1", W, H)
     P = 2
-    cpu = [{"T_WL": 0.01 * (r + 1), "T_S": 0.02, "T_R": 0.05 + r, "T_render": 0.3 + r} for r in range(P)]
-    ranks = [{"times": [{"cpu": dict(c)} for _ in range(3)], "counts": {}} for c in cpu]
+    cpu = [{"T_BB": 0.004 + r, "T_WL": 0.01 * (r + 1), "T_S": 0.02, "T_R": 0.05 + r, "T_render": 0.3 + r}
+           for r in range(P)]
+    ranks = [{"times": [{"cpu": dict(c)} for _ in range(3)], "counts": {"bbox_created": 100 + r}}
+             for r, c in enumerate(cpu)]
     results = [{"algorithm": "OHD", "ranks": ranks}, {"algorithm": "ORB-1D", "ranks": ranks}]
-    samples, renders = frame_samples(sc, results, P, "count", m)
+    samples, renders, bbs = frame_samples(sc, results, P, "count", m)
+    assert bbs == [(cpu[r]["T_BB"], float(r + 100)) for r in range(P)] * 2
     d, counts, _ = predict.prepare(sc, "OHD", P, None, "count", m)
     ex = [s for s in d.work.steps if isinstance(s, Exchange) and s.phase == "T_R"]
     assert ex and all(s.item_bytes == m.primitive_bytes for s in ex)  # the frame's 52-byte record

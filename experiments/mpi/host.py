@@ -83,12 +83,14 @@ def check_host_file(m) -> None:
 
 # ---- network -------------------------------------------------------------------------------------
 def fit_network(bench: dict) -> dict:
-    """Latency = median one-way time of messages <= 64 B; bandwidth = the slope between the two
-    largest ping-pong sizes (start-up cancels); all-to-all: per-rank injection bandwidth."""
+    """Latency = median one-way time of messages <= 64 B; bandwidth = the largest message's size
+    over its time less that start-up (each a median of repeats: a timing's noise moves it in
+    proportion, where the slope between two sizes divides by a difference that noise can bring to
+    zero); all-to-all: per-rank injection bandwidth."""
     pp = np.array(bench["pingpong"], dtype=np.float64)
     lat = float(np.median(pp[pp[:, 0] <= 64, 1]))
-    (n1, t1), (n2, t2) = pp[-2], pp[-1]
-    bw = (n2 - n1) / max(t2 - t1, 1e-12) / 1e6
+    n_max, t_max = pp[-1]
+    bw = n_max / (t_max - lat if t_max > 2 * lat else t_max) / 1e6
     a2a = np.array(bench["alltoall"], dtype=np.float64)
     P = int(bench["P"])
     a2a_bw = float((P - 1) * a2a[-1, 0] / a2a[-1, 1] / 1e6)
@@ -186,7 +188,7 @@ def host_machine(net: dict, costs: dict[str, tuple[float, str]], nodes: int | No
                                   for kind, by_p in net["curves"].items()}} if net.get("curves") else {}),
         "assumptions": [
             f"latency_s: median one-way MPI ping-pong time of messages <= 64 B between 2 ranks ({net['mpi_library']})",
-            "bandwidth_MBps: MPI ping-pong slope between 1 MB and 4 MB messages (start-up cancels)",
+            "bandwidth_MBps: the largest MPI ping-pong message (4 MB) over its one-way time less the start-up latency",
             f"all-to-all measured {net['alltoall_MBps_per_rank']:.1f} MB/s injected per rank (4 MB per pair); "
             "not used by the model, which shares no link on a crossbar",
             "topology crossbar: ranks of one host talk through shared memory; memory-bandwidth contention "

@@ -250,10 +250,16 @@ def test_netbench_fit_recovers_latency_and_bandwidth():
     bench = {"P": 2, "pingpong": [[n, L + n / B] for n in PINGPONG_BYTES],
              "alltoall": [[n, n / B] for n in ALLTOALL_BYTES], "mpi_library": "x"}
     f = fit_network(bench)
-    assert f["bandwidth_MBps"] == pytest.approx(B / 1e6)
+    # the start-up is the small messages' median time, which carries their 8 bytes: B within 8 / 4 MB
+    assert f["bandwidth_MBps"] == pytest.approx(B / 1e6, rel=1e-5)
     assert f["latency_s"] == pytest.approx(np.median([L + n / B for n in PINGPONG_BYTES if n <= 64]))
     assert f["alltoall_MBps_per_rank"] == pytest.approx(B / 1e6)
     json.dumps(f)
+    # noise that makes the two largest messages take the same time (a zero slope between them)
+    # leaves the bandwidth near the truth, not at 1e12 MB/s
+    noisy = dict(bench, pingpong=[[n, t] for n, t in bench["pingpong"][:-2]]
+                 + [[PINGPONG_BYTES[-2], L + PINGPONG_BYTES[-1] / B], [PINGPONG_BYTES[-1], L + PINGPONG_BYTES[-1] / B]])
+    assert fit_network(noisy)["bandwidth_MBps"] == pytest.approx(B / 1e6, rel=1e-5)
 
 
 def test_consecutive_phases_of_the_prediction():

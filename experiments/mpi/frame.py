@@ -105,6 +105,11 @@ class WatchedComm:
         return call
 
 
+def owner_digest(owner: np.ndarray) -> str:
+    """sha256 of an owner map: what rank 0 reports, set beside the simulator's decomposition."""
+    return hashlib.sha256(np.ascontiguousarray(owner, np.int32).tobytes()).hexdigest()
+
+
 def array_family(algorithm: str) -> tuple[str, ...]:
     """The workload arrays an algorithm fills locally and sums globally (Table 3)."""
     from sortfirst.algorithms.decompose.registry import get
@@ -415,7 +420,7 @@ def main(argv: list[str]) -> int:
         if r.rank == 0:
             results.append({"P": r.P, "algorithm": a, "ranks": every,
                             "image_equal": bool(np.array_equal(frame, seq)),
-                            "owner_sha256": hashlib.sha256(np.ascontiguousarray(r.owner, np.int32).tobytes()).hexdigest()})
+                            "owner_sha256": owner_digest(r.owner)})
             if spec.get("image_out"):
                 np.save(f"{spec['image_out']}.{a}.npy", frame)
     if r.rank == 0:

@@ -64,10 +64,14 @@ def frame_samples(scene, results: list[dict], P: int, workload: str, machine, me
     samples [(seconds, (N_T, N_S, N_P))] per rank, T_BB samples [(seconds, boxes created)] per rank)."""
     from sortfirst.simulator.pricing import exchange_bytes, measured_exchange
     from . import predict
+    from .frame import owner_digest
     samples, renders, bbs = [], [], []
     for got in results:
         alg = got["algorithm"]
         d, counts, _ = predict.prepare(scene, alg, P, mesh, workload, machine, seed, distribution)
+        if "owner_sha256" in got and got["owner_sha256"] != owner_digest(d.owner):
+            # the ranks' counts would be paired with another decomposition's work log
+            raise RuntimeError(f"calibrate --host: {alg}'s MPI frame decomposed differently from this process")
         ranks = got["ranks"]
         for r, rank in enumerate(ranks):
             if rank.get("counts", {}).get("bbox_created", 0) > 0:

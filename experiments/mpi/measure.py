@@ -31,11 +31,11 @@ def measure(req: Request, env: dict | None = None) -> dict:
 def measure_all(req: Request, algorithms: list[str], env: dict | None = None,
                 image_out: str | None = None) -> list[dict]:
     """`measure` for several algorithms in one MPI run (one start-up, the scene loaded once)."""
-    import hashlib
     import os
 
     from sortfirst.algorithms.scene.build import build_scene
     from . import launch, predict
+    from .frame import owner_digest
     launch.check_ranks(req.P, req.oversubscribe, req.mpiexec)  # cores and MAX_P, before any work
     launch.launcher(req.P, req.mpiexec)  # no MPI -> exit 2 before any work
     machine, over = load_host(req.machine, req.P)
@@ -50,7 +50,6 @@ def measure_all(req: Request, algorithms: list[str], env: dict | None = None,
         predicted = predict.predicted_phases(fp, machine)
         measured = predict.measured_phases(got["ranks"])
         measured_cpu = predict.measured_phases(got["ranks"], cpu=True)
-        owner_sha = hashlib.sha256(np.ascontiguousarray(d.owner, np.int32).tobytes()).hexdigest()
         rank_counts = [r["counts"] for r in got["ranks"]]
         ntsp = np.array([[c["N_T"], c["N_S"], c["N_P"]] for c in rank_counts], dtype=np.int64)
         rows.append({"P": req.P, "algorithm": alg, "dataset": req.dataset, "view": str(req.view),
@@ -59,7 +58,7 @@ def measure_all(req: Request, algorithms: list[str], env: dict | None = None,
                      "error": predict.relative_errors(measured, predicted),
                      "measured_cpu": measured_cpu, "error_cpu": predict.relative_errors(measured_cpu, predicted),
                      "image_equal": bool(got["image_equal"]),
-                     "decomposition_equal": got["owner_sha256"] == owner_sha,
+                     "decomposition_equal": got["owner_sha256"] == owner_digest(d.owner),
                      "counts_equal": bool(np.array_equal(ntsp, counts)),
                      "ranks": rank_counts, "mpi_library": out["mpi_library"], "load_average": load,
                      "wall_seconds": wall / len(algorithms)})

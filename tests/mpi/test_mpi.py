@@ -389,6 +389,9 @@ def test_frame_samples_take_the_measured_migration_off_t_r(host_file):
                  float(held[r]) if s.boxes is not None else 0.0)
                 for s in d.work.steps if isinstance(s, Compute) and s.phase == ph]
         assert steps == want
+    # a frame that decomposed otherwise (its owner map's digest) is refused, not paired with this log
+    with pytest.raises(RuntimeError, match="OHD's MPI frame decomposed differently"):
+        frame_samples(sc, [dict(results[0], owner_sha256="0" * 64)], P, "count", m)
     _, counts_orb, _ = predict.prepare(sc, "ORB-1D", P, None, "count", m)
     assert renders == [(cpu[r]["T_render"], tuple(float(c) for c in cn[r]))
                        for cn in (counts, counts_orb) for r in range(P) if cn[r][0] > 0]

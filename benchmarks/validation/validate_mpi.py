@@ -92,6 +92,7 @@ def collect(a) -> list[dict]:
                     for r in measure_all(req, algs):
                         if P == 1:
                             r["algorithm"] = "-"
+                        r["spread_render_cpu"] = frame_spread(r)
                         rows.append(r)
                     print(f"{ds} view {view} {wl} P={P}: {len(algs)} frames in {time.perf_counter() - t0:.1f} s",
                           file=sys.stderr, flush=True)
@@ -153,14 +154,33 @@ def repeatability(rows: list[dict]) -> list[tuple]:
     return out
 
 
+def frame_spread(r: dict) -> float | None:
+    """The host's spread within one measurement: its timed frames do the same work in the same
+    processes under a second apart; (max - min) / min of the slowest rank's T_render CPU seconds
+    over them (CPU time: not stretched by waiting for a core). None: fewer than two frames."""
+    ts = (r.get("frames_cpu") or {}).get("T_render") or []
+    return (max(ts) - min(ts)) / min(ts) if len(ts) >= 2 and min(ts) > 0 else None
+
+
 def repeatability_section(rows: list[dict]) -> list[str]:
-    """The doc's lines on the host's repeatability (none without a pair)."""
+    """The doc's lines on the host's repeatability (none without a spread or a pair)."""
     pairs = repeatability(rows)
-    if not pairs:
+    spreads = [r["spread_render_cpu"] for r in rows
+               if not r.get("oversubscribed") and r.get("spread_render_cpu") is not None]
+    if not pairs and not spreads:
         return []
-    out = []
-    out.append("### The host's repeatability (identical work, minutes apart)\n")
-    out.append("The P = 1 frame renders the same full screen in the count and the weighted run of a "
+    out = ["### The host's repeatability (identical work, seconds and minutes apart)\n"]
+    if spreads:
+        q = np.array(spreads)
+        out.append("Frame to frame: within each measurement the timed frames do the same work in the same "
+                   "processes, under a second apart. The spread of the slowest rank's T_render CPU seconds "
+                   "over them, (max - min) / min, over the measurements with a core per rank: median "
+                   f"{100 * float(np.median(q)):.1f}%, 90th percentile {100 * float(np.percentile(q, 90)):.1f}%, "
+                   f"largest {100 * float(q.max()):.1f}%; {int((q > 0.10).sum())} of {q.size} measurements "
+                   "spread more than 10%.\n")
+    if not pairs:
+        return out
+    out.append("Minutes apart: the P = 1 frame renders the same full screen in the count and the weighted run of a "
                "dataset and view; the model predicts one time for both. How far apart the two "
                "measurements are bounds what any prediction can be checked to on this host: median "
                f"{100 * float(np.median([q[4] for q in pairs])):.1f}%, largest "
@@ -251,6 +271,7 @@ def rows_from_json(res: dict) -> list[dict]:
                                "counts_equal")}
         for kind in ("measured", "predicted", "error", "measured_cpu"):
             r[kind] = {ph: c[f"{kind}_{ph}"] for ph in PHASES}
+        r["spread_render_cpu"] = c.get("spread_render_cpu")  # absent from files written before it
         r["error_cpu"] = {ph: ((r["predicted"][ph] - r["measured_cpu"][ph]) / r["measured_cpu"][ph]
                                if r["measured_cpu"][ph] > 0 else None) for ph in PHASES}
         out.append(r)
@@ -277,11 +298,11 @@ def main(argv=None) -> int:
     date = dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds")
     cols = ["dataset", "view", "workload", "P", "algorithm", "oversubscribed", "image_equal", "counts_equal"] + \
         [f"measured_{ph}" for ph in PHASES] + [f"predicted_{ph}" for ph in PHASES] + [f"error_{ph}" for ph in PHASES] + \
-        [f"measured_cpu_{ph}" for ph in PHASES] + ["load_start_1min", "load_end_1min"]
+        [f"measured_cpu_{ph}" for ph in PHASES] + ["spread_render_cpu", "load_start_1min", "load_end_1min"]
     table = [[r["dataset"], r["view"], r["workload"], r["P"], r["algorithm"], r["oversubscribed"], r["image_equal"],
               r["counts_equal"]] + [r["measured"][ph] for ph in PHASES] + [r["predicted"][ph] for ph in PHASES]
              + [r["error"][ph] for ph in PHASES]
-             + [r["measured_cpu"][ph] for ph in PHASES]
+             + [r["measured_cpu"][ph] for ph in PHASES] + [r["spread_render_cpu"]]
              + [r["load_average"]["start"][0], r["load_average"]["end"][0]] for r in rows]
     load = os.getloadavg()
     notes = [f"each row: one frame run for real on P MPI ranks ({rows[0]['mpi_library'] if rows else ''}), "

@@ -62,18 +62,20 @@ def predicted_phases(fp, machine) -> dict:
     return {**{ph: float(r.phases.get(ph, 0.0)) for ph in PHASES}, "total": r.total}
 
 
-def measured_phases(ranks: list[dict], cpu: bool = False) -> dict:
-    """Median over the repeats of each phase's slowest rank (phases start after a barrier);
-    cpu: in the ranks' CPU seconds instead of wall seconds."""
+def frame_phases(ranks: list[dict], cpu: bool = False) -> dict:
+    """Per phase and for the total, the slowest rank's time in each timed frame, in frame order
+    (phases start after a barrier); cpu: in the ranks' CPU seconds instead of wall seconds."""
     K = len(ranks[0]["times"])
     pick = (lambda r, i: r["times"][i].get("cpu", {})) if cpu else (lambda r, i: r["times"][i])
-    out = {}
-    for ph in PHASES:
-        per_repeat = [max(pick(r, i).get(ph, 0.0) for r in ranks) for i in range(K)]
-        out[ph] = float(np.median(per_repeat))
-    totals = [sum(max(pick(r, i).get(ph, 0.0) for r in ranks) for ph in PHASES) for i in range(K)]
-    out["total"] = float(np.median(totals))
+    out = {ph: [float(max(pick(r, i).get(ph, 0.0) for r in ranks)) for i in range(K)] for ph in PHASES}
+    out["total"] = [float(sum(out[ph][i] for ph in PHASES)) for i in range(K)]
     return out
+
+
+def measured_phases(ranks: list[dict], cpu: bool = False) -> dict:
+    """Median over the timed frames of each phase's slowest rank, and of the frames' totals;
+    cpu: in the ranks' CPU seconds instead of wall seconds."""
+    return {ph: float(np.median(ts)) for ph, ts in frame_phases(ranks, cpu).items()}
 
 
 def relative_errors(measured: dict, predicted: dict) -> dict:

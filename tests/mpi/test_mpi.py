@@ -183,6 +183,11 @@ def test_measure_json_keys_and_table(cli, host_file, tmp_path):
         assert out["error_cpu"][ph] == (None if want is None else pytest.approx(want)), ph
         e = out["measured"][ph]
         assert out["error"][ph] == (None if e <= 0 else pytest.approx((out["predicted"][ph] - e) / e)), ph
+    # every timed frame's phases (the slowest rank's), whose medians are the measured values
+    for frames, med in ((out["frames"], out["measured"]), (out["frames_cpu"], out["measured_cpu"])):
+        assert set(frames) == phases and all(len(v) == 2 for v in frames.values())
+        assert {ph: float(np.median(v)) for ph, v in frames.items()} == med
+        assert frames["total"] == pytest.approx([sum(frames[ph][i] for ph in phases - {"total"}) for i in range(2)])
     load = out["load_average"]
     assert set(load) == {"start", "end"} and all(len(v) == 3 and min(v) >= 0 for v in load.values())
     lines = table.read_text().splitlines()

@@ -81,3 +81,17 @@ def test_repeatability_pairs_the_p1_renders_of_the_count_and_weighted_runs(vm):
     assert [q for *_, q in got] == pytest.approx([0.10 / 0.20, 0.04 / 0.40])
     assert "median 30.0%, largest 50.0%" in "\n".join(vm.repeatability_section(rows))
     assert vm.repeatability_section(rows[2:4]) == []
+
+
+def test_frame_spread_is_the_render_cpu_range_of_one_measurements_frames(vm):
+    """(max - min) / min of the slowest rank's T_render CPU seconds over the timed frames, by hand;
+    oversubscribed rows and rows of one frame stay out of the section's numbers."""
+    def row(ts, over=False):
+        return {"P": 2, "oversubscribed": over, "frames_cpu": {"T_render": ts}}
+    assert vm.frame_spread(row([0.2, 0.3, 0.25])) == pytest.approx(0.5)
+    assert vm.frame_spread(row([0.2])) is None and vm.frame_spread({}) is None
+    rows = [dict(r, spread_render_cpu=vm.frame_spread(r))
+            for r in (row([0.10, 0.105]), row([0.2, 0.3]), row([0.1, 0.19]), row([1.0, 9.0], over=True), row([0.4]))]
+    text = "\n".join(vm.repeatability_section(rows))
+    assert "median 50.0%, 90th percentile 82.0%, largest 90.0%; 2 of 3 measurements spread more than 10%" in text
+    assert "Minutes apart" not in text  # no P = 1 pair among these rows

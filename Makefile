@@ -27,9 +27,9 @@ $(STAMP): pyproject.toml
 	$(PIP) -e .
 	touch $(STAMP)
 
-# the test, Dask and MPI extras, and every numba kernel into the cache (two processes, 30-40 s on 2 cores)
+# the test, Dask, MPI and VTK extras (VTK: its reader is tested too), and every numba kernel into the cache (two processes, 30-40 s on 2 cores)
 $(TEST_STAMP): $(STAMP)
-	$(PIP) -e '.[test,dask,mpi]'
+	$(PIP) -e '.[test,dask,mpi,vtk]'
 	$(BYTECODE) $(BIN)/python -m sortfirst.experiments.warm
 	touch $(TEST_STAMP)
 

@@ -61,6 +61,9 @@ ACTUAL_COUNTS: dict[str, dict[str, str]] = {
 # kernel -> what it is (the code a phase runs). Every op's price may depend on the kernel on a
 # machine that prices kernels; ops a kernel's prices do not list fall back to the op's one price.
 KERNELS: dict[str, str] = {
+    "bbox": "the bounding boxes of a node's share of the full triangle list, culled as the scene is "
+            "(scene.build.scene_from_arrays): bbox_create per triangle of the share, the per-box price "
+            "per box kept after culling",
     "fill:rows": "YS/YE (weighted: + the span and pixel terms) of the local boxes + prefix sums (stripes)",
     "fill:cols": "XS/XE of the local boxes + prefix sums",
     "fill:orb1d": "ORB-1D's local XS/XE/YS/YE tally + prefix sums",

@@ -32,7 +32,7 @@ from sortfirst.machine_models.topology import Topology, topology_for
 from . import collectives
 from .networks import DEFAULT_NETWORK, NETWORKS, get_network
 from .node_tables import node_phase_tables
-from .pricing import (RENDER_OPS, WORD_BYTES, FrameProgram, FrameResult, compute_seconds, consecutive_phases,
+from .pricing import (RENDER_OPS, WORD_BYTES, FrameProgram, FrameResult, consecutive_phases,
                       exchange_bytes, measured_exchange, measured_global_sum, render_seconds, sequential_seconds,
                       step_seconds)
 from .program import Program, StepInfo
@@ -54,8 +54,8 @@ def build_program(fp: FrameProgram, machine: Machine) -> Program:
     P = fp.P
     prog = Program(P)
     if P > 1:
-        _compute_step(prog, "T_BB", "bounding boxes", "bbox",
-                      compute_seconds({"bbox_create": np.asarray(fp.bbox_counts)}, machine, P))
+        boxes = Compute("T_BB", {"bbox_create": np.asarray(fp.bbox_counts)}, kernel="bbox", boxes=fp.bbox_kept)
+        _compute_step(prog, "T_BB", "bounding boxes", "bbox", step_seconds(boxes, machine, P))
         add = machine.cost("sum_add")
         for i, s in enumerate(fp.work.steps):
             label = s.label or f"{type(s).__name__} {i}"

@@ -24,6 +24,9 @@ class FrameProgram:
     sequential_counts: np.ndarray     # (3,) N_T, N_S, N_P of the whole scene on one node
     gather_bytes: np.ndarray | None = None  # (P,) sub-image bytes sent to node 0; None = no gather
     label: str = ""
+    # (P,) boxes each node keeps after culling its share (T_BB): priced per box only by a machine that
+    # prices the "bbox" kernel (the host model); the paper's T_BB is per triangle of the share
+    bbox_kept: np.ndarray | None = None
 
     @property
     def P(self) -> int:

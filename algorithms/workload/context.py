@@ -15,6 +15,21 @@ from sortfirst.algorithms.workload.model import cols_arrays
 from sortfirst.algorithms.workload.arrays_2d import Exact2D, IAH2D, build_exact_2d, build_iah
 
 
+def initial_home(source: np.ndarray, total: int, P: int, distribution: str = "block", seed: int = 0) -> np.ndarray:
+    """(len(source),) int32 initial processor of the triangles `source` (their indices in the full
+    list of `total` triangles) for P processors. block: processor k holds triangles
+    [k T/P, (k+1) T/P) of the full list; random: the same equal blocks of a seeded random
+    permutation of it."""
+    T = max(int(total), 1)
+    if distribution == "block":
+        pos = np.asarray(source, dtype=np.int64)
+    elif distribution == "random":
+        pos = np.random.default_rng(seed).permutation(T)[source]
+    else:
+        raise ValueError(f"distribution must be block or random, not {distribution!r}")
+    return ((pos * P) // T).astype(np.int32)
+
+
 class WorkloadContext:
     """Boxes (B, 4) int32 inclusive [x0, y0, x1, y1] on a W x H screen, and their workload arrays.
 
@@ -77,12 +92,7 @@ class WorkloadContext:
                             lambda: self._home(P, distribution, seed))
 
     def _home(self, P: int, distribution: str, seed: int) -> np.ndarray:
-        T = max(self.total, 1)
-        if distribution == "block":
-            pos = self.source
-        else:
-            pos = np.random.default_rng(seed).permutation(T)[self.source]
-        home = ((pos * P) // T).astype(np.int32)
+        home = initial_home(self.source, self.total, P, distribution, seed)
         home.setflags(write=False)
         return home
 

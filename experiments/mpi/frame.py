@@ -171,12 +171,8 @@ def _array_fields(arrays: list) -> list:
 
 def home_of_full(total: int, P: int, distribution: str, seed: int) -> np.ndarray:
     """(T,) initial rank of every triangle of the full list (WorkloadContext.home_for's rule)."""
-    pos = np.arange(total, dtype=np.int64)
-    if distribution == "random":
-        pos = np.random.default_rng(seed).permutation(max(total, 1))[:total]
-    elif distribution != "block":
-        raise ValueError(f"distribution must be block or random, not {distribution!r}")
-    return ((pos * P) // max(total, 1)).astype(np.int32)
+    from sortfirst.algorithms.workload.context import initial_home
+    return initial_home(np.arange(total, dtype=np.int64), total, P, distribution, seed)
 
 
 class Rank:

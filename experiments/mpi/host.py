@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from sortfirst.core.errors import InputError
-from sortfirst.core.workcounts import VOCABULARY
+from sortfirst.core.workcounts import KERNEL_BOX, KERNEL_CALL, VOCABULARY
 
 from .frame import RECORD_WORDS
 
@@ -270,8 +270,13 @@ def calibrate_host(args, out_path: Path | None = None) -> dict:
                              for op in ("render_triangle", "render_span", "render_pixel")}}
     if bb["bbox_create"]:  # T_BB as the frame runs it replaces the micro-benchmark's price
         costs = {**costs, "bbox_create": (bb["bbox_create"], (
-            f"least squares on relative residuals of every rank's T_BB in the same MPI frames ({bb['samples']} "
-            f"samples, t = c x boxes created, median residual {bb['median_rel_residual']:.2f}), unscaled"))}
+            f"NNLS on relative residuals of every rank's T_BB in the same MPI frames ({bb['samples']} samples, "
+            f"t = call + bbox_create x triangles of the share + box x boxes kept after culling: kernels.bbox, "
+            f"median residual {bb['median_rel_residual']:.2f}), unscaled"))}
+        kernels = {**kernels, "bbox": {KERNEL_CALL: bb["call"], "bbox_create": bb["bbox_create"],
+                                       **({KERNEL_BOX: bb["box"]} if bb["box"] > 0 else {})}}
+        fit = {**fit, "bbox": {"samples": bb["samples"], "call_s": bb["call"], "box_s": bb["box"],
+                               "median_rel_residual": bb["median_rel_residual"]}}
     doc = host_machine(net, costs, kernels=kernels, kernel_fit=fit)
     write_machine(path, doc)
     return {"written": str(path), "machine": doc["name"], "description": doc["description"],

@@ -28,8 +28,11 @@ subtracted).
 The render: t = c0 + a_T N_T + a_S N_S + a_P N_P over every rank's region of those frames (NNLS on
 relative residuals, a_T kept in the fit), the region's true counts beside its CPU seconds. c0 (the
 per-call set-up, under a millisecond) is reported, not priced: the model's render has no call cost.
-T_BB likewise: its price per box created is fitted to every rank's T_BB (the projection, the boxes,
-the culling and the scene's rows of its share of the triangle list, as the frame does them).
+T_BB likewise, as the kernel "bbox": t = call + a N + b K over every rank's T_BB (the boxes, the
+culling and the scene's rows of its share of the triangle list, as the frame does them), N the
+triangles of the rank's share and K the boxes it keeps after culling: a kept box costs several
+times a culled triangle, and the view decides how many are kept (the paper's T_BB, what the CC is
+priced on, is per triangle of the share).
 
 ORB-1D's frame runs the distributed levels (orb1d.py), not one kernel per phase: its decomposition
 phases are priced per op; its renders are samples of the render fit like every other.
@@ -61,7 +64,8 @@ def frame_samples(scene, results: list[dict], P: int, workload: str, machine, me
                   seed: int = 0, distribution: str = "block") -> tuple[list, list, list]:
     """From one MPI run (frame.py's results, one per algorithm): (kernel samples
     [(phase, seconds, [(kernel, {op: count}, boxes) per Compute step])] per rank and phase, render
-    samples [(seconds, (N_T, N_S, N_P))] per rank, T_BB samples [(seconds, boxes created)] per rank)."""
+    samples [(seconds, (N_T, N_S, N_P))] per rank, T_BB samples [(seconds, triangles of the share,
+    boxes kept after culling)] per rank)."""
     from sortfirst.simulator.pricing import exchange_bytes, measured_exchange
     from . import predict
     from .frame import owner_digest
@@ -75,7 +79,8 @@ def frame_samples(scene, results: list[dict], P: int, workload: str, machine, me
         ranks = got["ranks"]
         for r, rank in enumerate(ranks):
             if rank.get("counts", {}).get("bbox_created", 0) > 0:
-                bbs.append((_median_cpu(rank, "T_BB"), float(rank["counts"]["bbox_created"])))
+                bbs.append((_median_cpu(rank, "T_BB"), float(rank["counts"]["bbox_created"]),
+                            float(rank["counts"]["boxes"])))
             if int(counts[r][0]) > 0:
                 renders.append((_median_cpu(rank, "T_render"), tuple(float(c) for c in counts[r])))
         if alg in SKIP:
@@ -172,16 +177,24 @@ def fit_render(renders) -> dict:
 
 
 def fit_bbox(bbs) -> dict:
-    """T_BB's price per box created, t = c N (the model's T_BB has no fixed cost), by least squares
-    on relative residuals: {"bbox_create", "samples", "median_rel_residual"} (None: no sample)."""
-    t = np.array([s for s, _ in bbs], dtype=np.float64)
-    n = np.array([c for _, c in bbs], dtype=np.float64)
-    if not len(t) or not (n > 0).all():
-        return {"bbox_create": None, "samples": int(len(t)), "median_rel_residual": float("nan")}
-    w = 1.0 / np.maximum(t, 1e-9)  # minimise sum ((c n - t) / t)^2
-    c = float(np.sum(n * w * w * t) / np.sum((n * w) ** 2))
-    rel = np.abs(c * n - t) / np.maximum(t, 1e-9)
-    return {"bbox_create": c, "samples": int(len(t)), "median_rel_residual": float(np.median(rel))}
+    """The "bbox" kernel's prices, t = call + a N + b K (N triangles of the share, K boxes kept after
+    culling), by NNLS on relative residuals: {"call", "bbox_create": a, "box": b, "samples",
+    "median_rel_residual"} (None prices: no sample). Culling a triangle and keeping its box (its
+    scene row, data and box) cost differently, and a view decides how many are kept."""
+    from sortfirst.experiments.calibration.nnls import nnls
+    t = np.array([s[0] for s in bbs], dtype=np.float64)
+    X = np.array([s[1:] for s in bbs], dtype=np.float64).reshape(-1, 2)
+    none = {"call": None, "bbox_create": None, "box": None, "samples": int(len(t)), "median_rel_residual": float("nan")}
+    if not len(t) or not (X[:, 0] > 0).all():
+        return none
+    A = np.column_stack([np.ones(len(t)), X])
+    w = 1.0 / np.maximum(t, 1e-9)  # minimise sum ((predicted - t) / t)^2
+    coef = nnls(A * w[:, None], t * w)
+    if coef[1] <= 0:  # no price per triangle of the share (samples too alike): the micro-benchmark's stays
+        return none
+    rel = np.abs(A @ coef - t) / np.maximum(t, 1e-9)
+    return {"call": float(coef[0]), "bbox_create": float(coef[1]), "box": float(coef[2]), "samples": int(len(t)),
+            "median_rel_residual": float(np.median(rel))}
 
 
 def host_kernel_prices(dataset: str, views, algorithms, machine, ranks=(2,), repeat: int = 3,

@@ -39,7 +39,8 @@ def prepare(scene, algorithm: str, P: int, mesh: int | None, workload: str, mach
     if machine.curves and algorithm != "ORB-1D" and P > 1:
         _frame_sum_bytes(d.work, ctx, algorithm, n)
     counts = region_work(scene, d.owner, d.indptr, d.indices, P).true
-    return d, counts, frame_program(scene, d, counts, frame_counts(scene).true[0], GATHER_BYTES_PER_PIXEL)
+    return d, counts, frame_program(scene, d, counts, frame_counts(scene).true[0], GATHER_BYTES_PER_PIXEL,
+                                    distribution, seed)
 
 
 def _frame_sum_bytes(work, ctx, algorithm: str, n) -> None:

@@ -14,14 +14,23 @@ def block_counts(total: int, P: int) -> np.ndarray:
     return np.diff(starts)
 
 
+def kept_counts(scene, P: int, distribution: str = "block", seed: int = 0) -> np.ndarray:
+    """Boxes each processor keeps after culling its initial share (the scene's boxes by their
+    initial processor): the per-box part of T_BB on a machine that prices the "bbox" kernel."""
+    from sortfirst.algorithms.workload.context import initial_home
+    return np.bincount(initial_home(scene.source, scene.triangles_total, P, distribution, seed), minlength=P)[:P]
+
+
 def frame_program(scene, decomposition, counts: np.ndarray, sequential: np.ndarray,
-                  gather_bytes_per_pixel: int | None = None):
+                  gather_bytes_per_pixel: int | None = None, distribution: str = "block", seed: int = 0):
     """The FrameProgram (simulator/pricing.py) of `decomposition` of `scene`: `counts` (P, 3)
     N_T, N_S, N_P per region, `sequential` (3,) the whole scene's; a final gather of every
-    region's pixels to node 0 at `gather_bytes_per_pixel` (None: no gather, as in the paper)."""
+    region's pixels to node 0 at `gather_bytes_per_pixel` (None: no gather, as in the paper);
+    `distribution`, `seed`: the initial shares (WorkloadContext.home_for), whose kept boxes T_BB counts."""
     from sortfirst.simulator.pricing import FrameProgram
     d = decomposition
     gather = None
     if gather_bytes_per_pixel is not None and d.P > 1:
         gather = np.bincount(d.owner.ravel(), minlength=d.P)[: d.P] * gather_bytes_per_pixel
-    return FrameProgram(d.work, block_counts(scene.triangles_total, d.P), np.asarray(counts), sequential, gather)
+    return FrameProgram(d.work, block_counts(scene.triangles_total, d.P), np.asarray(counts), sequential, gather,
+                        bbox_kept=kept_counts(scene, d.P, distribution, seed))

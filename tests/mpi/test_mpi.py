@@ -77,6 +77,7 @@ def test_mpi_counts_equal_simulator(frames, algorithm):
     is given for the same decomposition (computed here, independently of the MPI run)."""
     from sortfirst.algorithms.classify.inverse import migration
     from sortfirst.core.workcounts import Exchange
+    from sortfirst.experiments.runs.frames import kept_counts
     from sortfirst.experiments.runs.pipeline import block_counts
     rows, _, host_file = frames
     r = rows[algorithm]
@@ -86,6 +87,8 @@ def test_mpi_counts_equal_simulator(frames, algorithm):
     assert [c["bbox_created"] for c in ranks] == block_counts(sc.triangles_total, 2).tolist()
     home = ctx.home_for(2)
     assert [c["boxes"] for c in ranks] == np.bincount(home, minlength=2).tolist()
+    # the boxes each rank keeps after culling its share: what the frame program prices T_BB's boxes on
+    assert [c["boxes"] for c in ranks] == kept_counts(sc, 2).tolist()
     # the primitives migrate once, in T_R (ORB-1D's level exchanges before it carry box copies, T_S)
     ex = [s for s in d.work.steps if isinstance(s, Exchange) and s.phase == "T_R"]
     mig = migration(home, d.indptr, d.indices, 2)
@@ -330,12 +333,16 @@ def test_render_fit_recovers_exact_render_costs():
     assert fit["samples"] == 40 and fit["max_rel_residual"] < 1e-9
 
 
-def test_bbox_fit_recovers_an_exact_price_per_box():
+def test_bbox_fit_recovers_exact_prices_per_triangle_and_per_kept_box():
     from sortfirst.experiments.mpi.kernels import fit_bbox
-    n = np.array([1e3, 5e4, 2e5, 7e5])
-    fit = fit_bbox([(float(2.5e-8 * k), float(k)) for k in n])
-    assert fit["bbox_create"] == pytest.approx(2.5e-8, rel=1e-12) and fit["median_rel_residual"] < 1e-12
+    n = np.array([1e3, 5e4, 2e5, 7e5, 7e5, 3e5])
+    kept = np.array([0.0, 4e4, 1e4, 6e5, 1e5, 3e5])
+    fit = fit_bbox([(float(2e-4 + 2.5e-8 * a + 1.9e-7 * b), float(a), float(b)) for a, b in zip(n, kept)])
+    assert (fit["call"], fit["bbox_create"], fit["box"]) == pytest.approx((2e-4, 2.5e-8, 1.9e-7), rel=1e-9)
+    assert fit["samples"] == 6 and fit["median_rel_residual"] < 1e-9
     assert fit_bbox([])["bbox_create"] is None
+    # samples that give no positive price per triangle (the larger share took less time): none
+    assert fit_bbox([(2e-3, 1e3, 0.0), (1e-3, 2e3, 0.0)])["bbox_create"] is None
 
 
 def test_host_render_costs_and_kernels_come_from_the_mpi_frames(host_file):
@@ -353,6 +360,7 @@ def test_host_render_costs_and_kernels_come_from_the_mpi_frames(host_file):
         assert ("rank regions of the MPI frames" in src[op] and "views 1, 2 (" in src[op]) \
             or "rank regions of the calibration frames gave no fit with aT > 0" in src[op], src[op]
     assert "every rank's T_BB in the same MPI frames" in src["bbox_create"]
+    assert doc["kernels"]["bbox"]["bbox_create"] == pytest.approx(doc["costs"]["bbox_create"])
     named = {f"subdivide:{a}" for a in TABLE1 if a != "ORB-1D"} | {"fill:rows", "fill:iah", "classify:1d", "classify:mesh"}
     assert named <= set(doc["kernels"]), named - set(doc["kernels"])
 
@@ -373,11 +381,11 @@ def test_frame_samples_take_the_measured_migration_off_t_r(host_file):
     P = 2
     cpu = [{"T_BB": 0.004 + r, "T_WL": 0.01 * (r + 1), "T_S": 0.02, "T_R": 0.05 + r, "T_render": 0.3 + r}
            for r in range(P)]
-    ranks = [{"times": [{"cpu": dict(c)} for _ in range(3)], "counts": {"bbox_created": 100 + r}}
+    ranks = [{"times": [{"cpu": dict(c)} for _ in range(3)], "counts": {"bbox_created": 100 + r, "boxes": 60 - r}}
              for r, c in enumerate(cpu)]
     results = [{"algorithm": "OHD", "ranks": ranks}, {"algorithm": "ORB-1D", "ranks": ranks}]
     samples, renders, bbs = frame_samples(sc, results, P, "count", m)
-    assert bbs == [(cpu[r]["T_BB"], float(r + 100)) for r in range(P)] * 2
+    assert bbs == [(cpu[r]["T_BB"], float(r + 100), float(60 - r)) for r in range(P)] * 2
     d, counts, _ = predict.prepare(sc, "OHD", P, None, "count", m)
     ex = [s for s in d.work.steps if isinstance(s, Exchange) and s.phase == "T_R"]
     assert ex and all(s.item_bytes == m.primitive_bytes for s in ex)  # the frame's 52-byte record

@@ -72,6 +72,20 @@ def test_kernel_prices_apply_to_the_kernel_counts_only_on_a_kernel_machine():
     assert step_seconds(step, host, 2) == pytest.approx(want, rel=1e-12)
 
 
+def test_t_bb_is_per_triangle_of_the_share_and_on_a_kernel_machine_per_box_kept():
+    """T_BB per node: the CC (no kernels) and a host file without the "bbox" kernel price
+    bbox_create x triangles of the share; a machine pricing "bbox" adds its call and its price per
+    box kept after culling (closed form)."""
+    share, kept = np.array([500, 400]), np.array([300, 0])
+    fp = FrameProgram(WorkLog(2), share, np.zeros((2, 3)), np.zeros(3), bbox_kept=kept)
+    for m in (load_machine("parsytec-cc"), _machine(kernels={"fill:rows": {"call": 1.0}})):
+        got = simulate_frame(fp, m).node_phases["T_BB"].to_numpy()
+        assert np.array_equal(got, share * m.cost("bbox_create"))
+    host = _machine(kernels={"bbox": {"call": 2e-4, "bbox_create": 3e-8, "box": 2e-7}})
+    got = simulate_frame(fp, host).node_phases["T_BB"].to_numpy()
+    assert got == pytest.approx(2e-4 + share * 3e-8 + kept * 2e-7, rel=1e-12)
+
+
 def test_bad_kernel_or_curve_fields_are_named():
     from sortfirst.core.errors import InputError
     with pytest.raises(InputError, match="kernels.fill:nothing"):

@@ -27,7 +27,7 @@ MAX_ROWS = 12  # a longer table is cut here; the JSON file keeps every row
 # the pipeline's order; files not listed follow alphabetically
 ORDER = ("scene", "decomposition_1d_arrays", "decomposition_2d_arrays", "render", "simulator", "analytic",
          "fidelity", "skips", "reproduction", "replication_li", "stress_p1024", "global_sum_vs_table3",
-         "network_models", "calibrate", "checkpoint_overhead", "mesh_scene", "measure", "mpi_validation", "host_speed", "t_bb_model")
+         "network_models", "calibrate", "checkpoint_overhead", "mesh_scene", "measure", "mpi_validation", "host_speed", "t_bb_model", "render_model")
 
 HEADER = """# Benchmarks
 

@@ -75,6 +75,27 @@ def stamp(name: str, results: Path = RESULTS) -> Path:
     return path
 
 
+def write_result(path: str | Path, script: str, argv: list[str], title: str, columns: list[str],
+                 rows: list[list], notes: list[str], load_start: tuple[float, float, float]) -> dict:
+    """Write one benchmark's result file (KEYS): the command that made it (`script` and `argv`),
+    this machine, the date, and the load average at the start and now as the last note."""
+    import datetime as dt
+    import os
+    import shlex
+    sys.path.insert(0, str(ROOT.parent))
+    from sortfirst.experiments.mpi.host import cpu_description
+    end = os.getloadavg()
+    cpu = cpu_description()
+    doc = {"title": title, "command": " ".join(["python", script] + [shlex.quote(x) for x in argv]),
+           "machine": f"{cpu['model']}, {cpu['cores']} cores",
+           "date": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"), "columns": columns, "rows": rows,
+           "notes": notes + ["load average (1, 5, 15 min) at the start {:.1f}, {:.1f}, {:.1f}, at the end {:.1f}, "
+                             "{:.1f}, {:.1f}".format(*load_start, *end)]}
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    Path(path).write_text(json.dumps(doc, indent=1, allow_nan=False) + "\n")
+    return doc
+
+
 def provenance_line(doc: dict, digest: str | None) -> str:
     """Commit, load and staleness of one result, as the page says them."""
     if not doc.get("code_digest"):

@@ -13,10 +13,7 @@ writes benchmarks/results/host_speed.json (then `benchmarks/generators/report.py
 from __future__ import annotations
 
 import argparse
-import datetime as dt
-import json
 import os
-import shlex
 import sys
 import time
 from pathlib import Path
@@ -24,6 +21,8 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "benchmarks" / "generators"))
+from report import write_result  # noqa: E402  (the result file's format, one definition)
 
 
 def _args(argv):
@@ -76,7 +75,6 @@ def main(argv=None) -> int:
     from sortfirst.algorithms.render.renderer import render
     from sortfirst.algorithms.render.transfer_function import default_path, load
     from sortfirst.algorithms.scene.build import build_scene
-    from sortfirst.experiments.mpi.host import cpu_description
     a = _args(argv)
     scene = build_scene(a.dataset, a.view, a.size, a.size, None)
     tf = load(default_path(a.dataset))
@@ -94,9 +92,6 @@ def main(argv=None) -> int:
         if home is not None:
             os.sched_setaffinity(0, home)
     every = summary([r[3] for r in rows])  # the CPU column
-    load_end = os.getloadavg()
-    cpu = cpu_description()
-    command = "python benchmarks/validation/host_speed.py " + " ".join(shlex.quote(x) for x in (argv or sys.argv[1:]))
     notes = [f"{a.dataset} view {a.view} at {a.size} x {a.size}, the renderer on one thread, {a.frames} timed "
              "frames per core after one warm-up frame, pinned to each core in turn",
              "process CPU seconds per frame, all cores: min {min:.3f}, median {median:.3f}, max {max:.3f} s; "
@@ -106,14 +101,9 @@ def main(argv=None) -> int:
              f"page faults in all {sum(r[6] for r in rows)}"]
     notes += [f"core {k}: min {s['min']:.3f}, median {s['median']:.3f}, max {s['max']:.3f} s (max / min "
               f"{s['max_over_min']:.2f})" for k, s in per_core.items()]
-    notes.append(f"load average (1, 5, 15 min) at the start {load_start[0]:.1f}, {load_start[1]:.1f}, "
-                 f"{load_start[2]:.1f}, at the end {load_end[0]:.1f}, {load_end[1]:.1f}, {load_end[2]:.1f}")
-    res = {"title": "The host's speed on identical work (one render, frame after frame)", "command": command,
-           "machine": f"{cpu['model']}, {cpu['cores']} cores",
-           "date": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
-           "columns": ["core", "frame", "wall_s", "cpu_s", "user_s", "system_s", "page_faults"], "rows": rows, "notes": notes}
-    Path(a.json_out).parent.mkdir(parents=True, exist_ok=True)
-    Path(a.json_out).write_text(json.dumps(res, indent=1, allow_nan=False) + "\n")
+    write_result(a.json_out, "benchmarks/validation/host_speed.py", argv or sys.argv[1:],
+                 "The host's speed on identical work (one render, frame after frame)",
+                 ["core", "frame", "wall_s", "cpu_s", "user_s", "system_s", "page_faults"], rows, notes, load_start)
     print("\n".join(notes))
     return 0
 

@@ -15,10 +15,7 @@ writes benchmarks/results/render_model.json (then `benchmarks/generators/report.
 from __future__ import annotations
 
 import argparse
-import datetime as dt
-import json
 import os
-import shlex
 import sys
 from pathlib import Path
 
@@ -26,6 +23,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(ROOT / "benchmarks" / "generators"))
+from report import write_result  # noqa: E402  (the result file's format, one definition)
 from t_bb_model import time_rounds  # noqa: E402  (the interleaved best-of timing, one definition)
 
 
@@ -80,7 +79,6 @@ def regions(dataset: str, views: list[str], algorithms: list[str], size: int) ->
 
 def main(argv=None) -> int:
     from sortfirst.experiments.calibration import one_thread
-    from sortfirst.experiments.mpi.host import cpu_description
     from sortfirst.experiments.mpi.kernels import fit_render
     a = _args(argv)
     load_start = os.getloadavg()
@@ -110,18 +108,10 @@ def main(argv=None) -> int:
              f"on the checked regions: median |error| {100 * np.median(np.abs(e)):.1f}%, signed median "
              f"{100 * np.median(e):+.1f}%, largest {100 * np.abs(e).max():.1f}%"]
     notes += [f"{ds} view {v}: signed median {100 * np.median(x):+.1f}% over {len(x)} regions" for (ds, v), x in by.items()]
-    load_end = os.getloadavg()
-    notes.append(f"load average (1, 5, 15 min) at the start {load_start[0]:.1f}, {load_start[1]:.1f}, "
-                 f"{load_start[2]:.1f}, at the end {load_end[0]:.1f}, {load_end[1]:.1f}, {load_end[2]:.1f}")
-    cpu = cpu_description()
-    command = "python benchmarks/validation/render_model.py " + " ".join(shlex.quote(x) for x in (argv or sys.argv[1:]))
-    res = {"title": "T_render's linear model against the renderer, at one speed level of the host", "command": command,
-           "machine": f"{cpu['model']}, {cpu['cores']} cores",
-           "date": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
-           "columns": ["dataset", "view", "algorithm", "region", "N_T", "N_S", "N_P", "seconds", "error"],
-           "rows": rows, "notes": notes}
-    Path(a.json_out).parent.mkdir(parents=True, exist_ok=True)
-    Path(a.json_out).write_text(json.dumps(res, indent=1, allow_nan=False) + "\n")
+    write_result(a.json_out, "benchmarks/validation/render_model.py", argv or sys.argv[1:],
+                 "T_render's linear model against the renderer, at one speed level of the host",
+                 ["dataset", "view", "algorithm", "region", "N_T", "N_S", "N_P", "seconds", "error"], rows, notes,
+                 load_start)
     print("\n".join(notes))
     return 0
 

@@ -18,10 +18,7 @@ writes benchmarks/results/t_bb_model.json (then `benchmarks/generators/report.py
 from __future__ import annotations
 
 import argparse
-import datetime as dt
-import json
 import os
-import shlex
 import sys
 import time
 from pathlib import Path
@@ -29,6 +26,8 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "benchmarks" / "generators"))
+from report import write_result  # noqa: E402  (the result file's format, one definition)
 MODELS = {"per share": (1,), "per share and kept box": (0, 1, 2)}  # columns of [1, N, K]
 
 
@@ -108,7 +107,6 @@ def errors(rows: list[list], cols: tuple[int, ...], coef: np.ndarray) -> np.ndar
 
 
 def main(argv=None) -> int:
-    from sortfirst.experiments.mpi.host import cpu_description
     a = _args(argv)
     load_start = os.getloadavg()
     checked = [c for ds in a.datasets for c in shares(ds, a.views, a.P, a.size)]
@@ -126,21 +124,13 @@ def main(argv=None) -> int:
                      f"{100 * np.median(e):+.1f}%, largest {100 * np.abs(e).max():.1f}%")
         for r, err in zip(checked, e):
             out_rows.append([name, *r, float(err)])
-    load_end = os.getloadavg()
-    cpu = cpu_description()
     notes.insert(0, f"fitted on {a.host_dataset} views {', '.join(a.calibration_views)} at P = 2; checked on "
                     f"{', '.join(a.datasets)} views {', '.join(a.views)} at P = {', '.join(map(str, a.P))}; "
                     f"{a.size} x {a.size}; CPU seconds, fastest of {a.repeat} rounds that each time every share once")
-    notes.append(f"load average (1, 5, 15 min) at the start {load_start[0]:.1f}, {load_start[1]:.1f}, "
-                 f"{load_start[2]:.1f}, at the end {load_end[0]:.1f}, {load_end[1]:.1f}, {load_end[2]:.1f}")
-    command = "python benchmarks/validation/t_bb_model.py " + " ".join(shlex.quote(x) for x in (argv or sys.argv[1:]))
-    res = {"title": "T_BB's time against the triangles of a share and the boxes it keeps", "command": command,
-           "machine": f"{cpu['model']}, {cpu['cores']} cores",
-           "date": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
-           "columns": ["model", "dataset", "view", "P", "rank", "triangles", "kept", "seconds", "error"],
-           "rows": out_rows, "notes": notes}
-    Path(a.json_out).parent.mkdir(parents=True, exist_ok=True)
-    Path(a.json_out).write_text(json.dumps(res, indent=1, allow_nan=False) + "\n")
+    write_result(a.json_out, "benchmarks/validation/t_bb_model.py", argv or sys.argv[1:],
+                 "T_BB's time against the triangles of a share and the boxes it keeps",
+                 ["model", "dataset", "view", "P", "rank", "triangles", "kept", "seconds", "error"], out_rows, notes,
+                 load_start)
     print("\n".join(notes))
     return 0
 

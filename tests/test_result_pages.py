@@ -26,6 +26,17 @@ def test_a_result_made_by_other_code_is_marked_stale():
     assert "not recorded" in line({}, "2" * 16)
 
 
+def test_a_written_result_has_every_key_and_its_command_and_reads_back(tmp_path):
+    path = tmp_path / "sub" / "r.json"
+    doc = REPORT["write_result"](path, "benchmarks/validation/x.py", ["--frames", "3", "a b"], "T", ["c", "d"],
+                                 [[1, 2.5]], ["n"], (0.5, 0.25, 0.125))
+    back = REPORT["load"](path)
+    assert back == doc and set(REPORT["KEYS"]) <= set(back)
+    assert back["command"] == "python benchmarks/validation/x.py --frames 3 'a b'"
+    assert back["notes"][0] == "n" and back["notes"][1].startswith("load average (1, 5, 15 min) at the start 0.5, 0.2, 0.1")
+    assert back["rows"] == [[1, 2.5]] and back["date"].endswith("+00:00")
+
+
 def test_the_code_digest_follows_the_code(tmp_path):
     from sortfirst.experiments.runs.provenance import CODE_FOLDERS, code_digest
     for f in CODE_FOLDERS:

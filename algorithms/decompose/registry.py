@@ -42,4 +42,6 @@ def decompose(name: str, ctx: WorkloadContext, P: int, mesh: int | None = None, 
     if not d.seconds:
         d.seconds = time.perf_counter() - t0
     d.algorithm = name
+    if d.held is None:  # the initial share the run started from: what T_BB keeps per processor
+        d.held = np.bincount(ctx.home_for(P, options.get("distribution", "block"), seed), minlength=P)[:P]
     return d

@@ -69,6 +69,7 @@ class Decomposition:
     grid: tuple[int, int] | None = None  # (p, q) for HJD, OJD-I, OJD-E, RD
     seconds: float = 0.0             # wall time of the subdivision run in this process
     extra: dict = field(default_factory=dict)
+    held: np.ndarray | None = None   # (P,) boxes each processor holds initially (its share after culling)
 
     @property
     def B(self) -> int:

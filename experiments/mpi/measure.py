@@ -48,8 +48,8 @@ def measure_all(req: Request, algorithms: list[str], env: dict | None = None,
         d, counts, fp = predict.prepare(scene, alg, req.P, req.mesh, req.workload, machine, req.seed,
                                         req.distribution)
         predicted = predict.predicted_phases(fp, machine)
-        measured = predict.measured_phases(got["ranks"])
-        measured_cpu = predict.measured_phases(got["ranks"], cpu=True)
+        frames, frames_cpu = predict.frame_phases(got["ranks"]), predict.frame_phases(got["ranks"], cpu=True)
+        measured, measured_cpu = predict.measured_phases(frames), predict.measured_phases(frames_cpu)
         rank_counts = [r["counts"] for r in got["ranks"]]
         ntsp = np.array([[c["N_T"], c["N_S"], c["N_P"]] for c in rank_counts], dtype=np.int64)
         rows.append({"P": req.P, "algorithm": alg, "dataset": req.dataset, "view": str(req.view),
@@ -57,8 +57,7 @@ def measure_all(req: Request, algorithms: list[str], env: dict | None = None,
                      "repeat": req.repeat, "measured": measured, "predicted": predicted,
                      "error": predict.relative_errors(measured, predicted),
                      "measured_cpu": measured_cpu, "error_cpu": predict.relative_errors(measured_cpu, predicted),
-                     "frames": predict.frame_phases(got["ranks"]),
-                     "frames_cpu": predict.frame_phases(got["ranks"], cpu=True),
+                     "frames": frames, "frames_cpu": frames_cpu,
                      "image_equal": bool(got["image_equal"]),
                      "decomposition_equal": got["owner_sha256"] == owner_digest(d.owner),
                      "counts_equal": bool(np.array_equal(ntsp, counts)),

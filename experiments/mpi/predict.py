@@ -39,8 +39,7 @@ def prepare(scene, algorithm: str, P: int, mesh: int | None, workload: str, mach
     if machine.curves and algorithm != "ORB-1D" and P > 1:
         _frame_sum_bytes(d.work, ctx, algorithm, n)
     counts = region_work(scene, d.owner, d.indptr, d.indices, P).true
-    return d, counts, frame_program(scene, d, counts, frame_counts(scene).true[0], GATHER_BYTES_PER_PIXEL,
-                                    distribution, seed)
+    return d, counts, frame_program(scene, d, counts, frame_counts(scene).true[0], GATHER_BYTES_PER_PIXEL)
 
 
 def _frame_sum_bytes(work, ctx, algorithm: str, n) -> None:
@@ -73,10 +72,10 @@ def frame_phases(ranks: list[dict], cpu: bool = False) -> dict:
     return out
 
 
-def measured_phases(ranks: list[dict], cpu: bool = False) -> dict:
-    """Median over the timed frames of each phase's slowest rank, and of the frames' totals;
-    cpu: in the ranks' CPU seconds instead of wall seconds."""
-    return {ph: float(np.median(ts)) for ph, ts in frame_phases(ranks, cpu).items()}
+def measured_phases(frames: dict) -> dict:
+    """What a measurement reports: the median over the timed frames (frame_phases) of each phase's
+    slowest rank, and of the frames' totals."""
+    return {ph: float(np.median(ts)) for ph, ts in frames.items()}
 
 
 def relative_errors(measured: dict, predicted: dict) -> dict:

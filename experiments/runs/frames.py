@@ -14,23 +14,23 @@ def block_counts(total: int, P: int) -> np.ndarray:
     return np.diff(starts)
 
 
-def kept_counts(scene, P: int, distribution: str = "block", seed: int = 0) -> np.ndarray:
-    """Boxes each processor keeps after culling its initial share (the scene's boxes by their
-    initial processor): the per-box part of T_BB on a machine that prices the "bbox" kernel."""
+def kept_counts(scene, P: int) -> np.ndarray:
+    """Boxes each processor keeps after culling its block of the full triangle list: T_BB's kept
+    boxes of a decomposition that does not say which share it started from (`held`)."""
     from sortfirst.algorithms.workload.context import initial_home
-    return np.bincount(initial_home(scene.source, scene.triangles_total, P, distribution, seed), minlength=P)[:P]
+    return np.bincount(initial_home(scene.source, scene.triangles_total, P), minlength=P)[:P]
 
 
 def frame_program(scene, decomposition, counts: np.ndarray, sequential: np.ndarray,
-                  gather_bytes_per_pixel: int | None = None, distribution: str = "block", seed: int = 0):
+                  gather_bytes_per_pixel: int | None = None):
     """The FrameProgram (simulator/pricing.py) of `decomposition` of `scene`: `counts` (P, 3)
     N_T, N_S, N_P per region, `sequential` (3,) the whole scene's; a final gather of every
-    region's pixels to node 0 at `gather_bytes_per_pixel` (None: no gather, as in the paper);
-    `distribution`, `seed`: the initial shares (WorkloadContext.home_for), whose kept boxes T_BB counts."""
+    region's pixels to node 0 at `gather_bytes_per_pixel` (None: no gather, as in the paper). T_BB's
+    kept boxes are the decomposition's initial share (`held`, block or random as it was run)."""
     from sortfirst.simulator.pricing import FrameProgram
     d = decomposition
     gather = None
     if gather_bytes_per_pixel is not None and d.P > 1:
         gather = np.bincount(d.owner.ravel(), minlength=d.P)[: d.P] * gather_bytes_per_pixel
     return FrameProgram(d.work, block_counts(scene.triangles_total, d.P), np.asarray(counts), sequential, gather,
-                        bbox_kept=kept_counts(scene, d.P, distribution, seed))
+                        bbox_kept=d.held if d.held is not None else kept_counts(scene, d.P))

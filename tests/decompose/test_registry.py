@@ -75,3 +75,23 @@ def test_a_built_in_extra_is_not_a_table1_algorithm(monkeypatch):
     rows = {**catalog.ALGORITHMS, "EXTRA": extra}
     assert not extra.paper and tuple(n for n, a in rows.items() if a.table1) == catalog.TABLE1
     assert "EXTRA" not in catalog.of_class(decomposition="2D", arrays="2D", model="exact")
+
+
+@pytest.mark.parametrize("distribution,seed", [("block", 0), ("random", 3)])
+def test_held_is_the_initial_share_and_the_frame_prices_its_kept_boxes(distribution, seed):
+    """d.held[k]: the boxes whose triangle processor k holds initially, counted here box by box
+    from the rule (k = position * P // T, position in the full list or in its seeded permutation);
+    the frame program carries it as T_BB's kept boxes, for a random start too."""
+    from sortfirst.algorithms.scene.build import build_scene
+    from sortfirst.experiments.runs.frames import frame_program
+    sc = build_scene("synthetic:dims=8x8x8,seed=1", 0, 48, 48)
+    ctx = WorkloadContext.from_scene(sc)
+    P, T = 3, sc.triangles_total
+    perm = np.random.default_rng(seed).permutation(T) if distribution == "random" else np.arange(T)
+    want = [0] * P
+    for src in sc.source.tolist():
+        want[int(perm[src]) * P // T] += 1
+    d = decompose("HHD", ctx, P, seed=seed, distribution=distribution)
+    assert d.held.tolist() == want and sum(want) == sc.B
+    fp = frame_program(sc, d, np.zeros((P, 3)), np.zeros(3))
+    assert fp.bbox_kept.tolist() == want

@@ -77,7 +77,6 @@ def test_mpi_counts_equal_simulator(frames, algorithm):
     is given for the same decomposition (computed here, independently of the MPI run)."""
     from sortfirst.algorithms.classify.inverse import migration
     from sortfirst.core.workcounts import Exchange
-    from sortfirst.experiments.runs.frames import kept_counts
     from sortfirst.experiments.runs.pipeline import block_counts
     rows, _, host_file = frames
     r = rows[algorithm]
@@ -88,7 +87,7 @@ def test_mpi_counts_equal_simulator(frames, algorithm):
     home = ctx.home_for(2)
     assert [c["boxes"] for c in ranks] == np.bincount(home, minlength=2).tolist()
     # the boxes each rank keeps after culling its share: what the frame program prices T_BB's boxes on
-    assert [c["boxes"] for c in ranks] == kept_counts(sc, 2).tolist()
+    assert [c["boxes"] for c in ranks] == d.held.tolist()
     # the primitives migrate once, in T_R (ORB-1D's level exchanges before it carry box copies, T_S)
     ex = [s for s in d.work.steps if isinstance(s, Exchange) and s.phase == "T_R"]
     mig = migration(home, d.indptr, d.indices, 2)

@@ -177,7 +177,7 @@ def outputs() -> dict[Path, str]:
         arch: _splice(_splice(arch.read_text(), "vocabulary", vocabulary_table()), "layers", layer_rules()),
         algs: _splice(algs.read_text(), "algorithms", algorithm_table()),
         model: _splice(model.read_text(), "networks", network_table()),
-        report["DOC"]: report["render"](),  # where the generator writes
+        report["DOC"]: report["render"](digest=report["_digest_now"]()),  # as the generator writes it, stale marks too
         DOCS / "calibration.md": _splice(_splice((DOCS / "calibration.md").read_text(), "cc-costs", cc_cost_table()),
                                          "sensitivity", sensitivity_table()),
     }
